@@ -1,0 +1,367 @@
+"""TRPO as a TorchRL ``LossModule`` with a first-class trust-region step.
+
+Schulman et al. 2015, "Trust Region Policy Optimization"; the report's sec. 4.2, eq. 4.6 and
+Algorithm 1. The math (surrogate, Fisher-vector product, conjugate gradient, line search)
+lives in :mod:`curiosity_rl.objectives.trust_region`; this module maps tensordict keys onto
+it, following TorchRL's ``ClipPPOLoss`` conventions so it drops into the same loops.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from tensordict.nn import ProbabilisticTensorDictSequential, TensorDictModule
+from tensordict.utils import NestedKey
+from torch.distributions import kl_divergence
+from torchrl.objectives import LossModule
+from torchrl.objectives.utils import ValueEstimators, dispatch_value_estimator, distance_loss
+
+from curiosity_rl.objectives.trust_region import importance_weighted_surrogate, natural_gradient_step
+
+__all__ = ["TRPOLoss"]
+
+
+class TRPOLoss(LossModule):
+    """Trust Region Policy Optimization loss (report eq. 4.6, Algorithm 1).
+
+    Unlike TorchRL's first-order losses, the policy is not updated by an optimiser on
+    ``loss_objective`` but by :meth:`trust_region_step`, a natural-gradient step solved
+    with conjugate gradient and a backtracking line search (Algorithm 1 lines 7-9). The
+    critic is fitted by any optimiser on ``loss_critic`` (line 10).
+
+    Args:
+        actor_network: a probabilistic actor (e.g.
+            :func:`~curiosity_rl.modules.make_gaussian_actor`). It is updated **in place**
+            by :meth:`trust_region_step`, so a collector holding it sees the new weights.
+        critic_network: a value network writing ``tensor_keys.value``
+            (e.g. :func:`~curiosity_rl.modules.make_value_network`).
+
+    Keyword Args:
+        max_kl: δ, the bound on mean KL(π_old || π_new) per step. Default 0.01 (Baselines).
+        cg_iters: conjugate-gradient iterations for x ≈ (H + damping·I)⁻¹ g. Default 10.
+        cg_damping: damping added to the KL Hessian H. Default 0.1.
+        backtrack_coef: α, the shrink factor of the line search. Default 0.8.
+        max_backtracks: K; fractions α^0 ... α^K of the maximal step are tried. Default 10.
+        normalize_advantage: standardise advantages over the batch before use. Default True.
+        loss_critic_type: ``"l2"`` (default), ``"l1"`` or ``"smooth_l1"``.
+        is_clip: truncation of the importance ratio π_θ / q in the surrogate (None, the
+            default, is untruncated). For on-policy TRPO the ratio is 1 at the start of the
+            step and this has no effect; Dual TRPO's target policy uses it (eq. 6.2).
+        fvp_subsample: fraction of the batch used for Fisher-vector products, in (0, 1];
+            1.0 (default) uses every sample. Baselines uses 0.2 to save compute.
+
+    The denominator of the importance ratio is ``tensor_keys.sample_log_prob``, the
+    log-probability stored when the data was collected; the KL of the trust region is
+    between the actor at the start of :meth:`trust_region_step` and the actor after it.
+
+    Examples:
+        >>> import torch
+        >>> from tensordict import TensorDict
+        >>> from torchrl.data import Bounded, Composite, Unbounded
+        >>> from curiosity_rl.modules import make_gaussian_actor, make_value_network
+        >>> obs_spec = Composite(observation=Unbounded(shape=(4,)))
+        >>> actor = make_gaussian_actor(obs_spec, Bounded(-1.0, 1.0, shape=(2,)))
+        >>> critic = make_value_network(obs_spec)
+        >>> loss = TRPOLoss(actor, critic, max_kl=0.01)
+        >>> td = actor(TensorDict(observation=torch.randn(64, 4), batch_size=[64]))
+        >>> td["advantage"] = torch.randn(64, 1)
+        >>> td["value_target"] = torch.randn(64, 1)
+        >>> info = loss.trust_region_step(td)
+        >>> bool(info["kl"] <= 0.01)
+        True
+        >>> sorted(loss(td).keys())
+        ['entropy', 'explained_variance', 'kl', 'loss_critic', 'loss_objective']
+    """
+
+    @dataclass
+    class _AcceptedKeys:
+        """Tensordict keys the loss reads, remappable with :meth:`set_keys`.
+
+        Attributes:
+            advantage: the advantage Â. Defaults to ``"advantage"``.
+            value_target: the critic's regression target R̂. Defaults to ``"value_target"``.
+            value: the critic's output. Defaults to ``"state_value"``.
+            sample_log_prob: log-probability of the action under the collecting policy.
+                Defaults to ``"action_log_prob"``.
+            action: the action. Defaults to ``"action"``.
+            reward, done, terminated: read (under ``"next"``) by the value estimator.
+        """
+
+        advantage: NestedKey = "advantage"
+        value_target: NestedKey = "value_target"
+        value: NestedKey = "state_value"
+        sample_log_prob: NestedKey = "action_log_prob"
+        action: NestedKey = "action"
+        reward: NestedKey = "reward"
+        done: NestedKey = "done"
+        terminated: NestedKey = "terminated"
+
+    default_keys = _AcceptedKeys
+    tensor_keys: _AcceptedKeys
+    default_value_estimator = ValueEstimators.GAE
+    SUPPORTED_VALUE_ESTIMATORS = (
+        ValueEstimators.TD0,
+        ValueEstimators.TD1,
+        ValueEstimators.TDLambda,
+        ValueEstimators.GAE,
+        ValueEstimators.VTrace,
+    )
+
+    actor_network: ProbabilisticTensorDictSequential
+    critic_network: TensorDictModule
+
+    def __init__(
+        self,
+        actor_network: ProbabilisticTensorDictSequential,
+        critic_network: TensorDictModule,
+        *,
+        max_kl: float = 0.01,
+        cg_iters: int = 10,
+        cg_damping: float = 0.1,
+        backtrack_coef: float = 0.8,
+        max_backtracks: int = 10,
+        normalize_advantage: bool = True,
+        loss_critic_type: str = "l2",
+        is_clip: float | None = None,
+        fvp_subsample: float = 1.0,
+    ):
+        if not max_kl > 0:
+            raise ValueError(f"max_kl must be > 0, got {max_kl}")
+        if cg_iters < 1:
+            raise ValueError(f"cg_iters must be >= 1, got {cg_iters}")
+        if cg_damping < 0:
+            raise ValueError(f"cg_damping must be >= 0, got {cg_damping}")
+        if not 0 < backtrack_coef < 1:
+            raise ValueError(f"backtrack_coef must be in (0, 1), got {backtrack_coef}")
+        if max_backtracks < 0:
+            raise ValueError(f"max_backtracks must be >= 0, got {max_backtracks}")
+        if loss_critic_type not in ("l1", "l2", "smooth_l1"):
+            raise ValueError(f"loss_critic_type must be 'l1', 'l2' or 'smooth_l1', got {loss_critic_type!r}")
+        if is_clip is not None and not is_clip > 0:
+            raise ValueError(f"is_clip must be > 0 or None, got {is_clip}")
+        if not 0 < fvp_subsample <= 1:
+            raise ValueError(f"fvp_subsample must be in (0, 1], got {fvp_subsample}")
+        super().__init__()
+        self._in_keys = None
+        # Not functionalised: the caller's modules are the ones trained, in place.
+        self.actor_network = actor_network
+        self.critic_network = critic_network
+        self.max_kl = float(max_kl)
+        self.cg_iters = int(cg_iters)
+        self.cg_damping = float(cg_damping)
+        self.backtrack_coef = float(backtrack_coef)
+        self.max_backtracks = int(max_backtracks)
+        self.normalize_advantage = normalize_advantage
+        self.loss_critic_type = loss_critic_type
+        self.is_clip = is_clip
+        self.fvp_subsample = float(fvp_subsample)
+        keys = {}
+        if len(getattr(actor_network, "log_prob_keys", ())) == 1:
+            keys["sample_log_prob"] = actor_network.log_prob_keys[0]
+        if len(getattr(critic_network, "out_keys", ())) == 1:
+            keys["value"] = critic_network.out_keys[0]
+        if keys:
+            self.set_keys(**keys)
+
+    # ------------------------------------------------------------------ keys
+    def _forward_value_estimator_keys(self, **kwargs) -> None:
+        if self._value_estimator is not None:
+            self._value_estimator.set_keys(
+                advantage=self.tensor_keys.advantage,
+                value_target=self.tensor_keys.value_target,
+                value=self.tensor_keys.value,
+                reward=self.tensor_keys.reward,
+                done=self.tensor_keys.done,
+                terminated=self.tensor_keys.terminated,
+                sample_log_prob=self.tensor_keys.sample_log_prob,
+            )
+        self._in_keys = None
+
+    @property
+    def in_keys(self):
+        if self._in_keys is None:
+            keys = set(self.actor_network.in_keys) | set(self.critic_network.in_keys)
+            keys |= {self.tensor_keys.action, self.tensor_keys.sample_log_prob}
+            keys |= {("next", self.tensor_keys.reward), ("next", self.tensor_keys.done),
+                     ("next", self.tensor_keys.terminated)}
+            self._in_keys = sorted(keys, key=str)
+        return self._in_keys
+
+    @in_keys.setter
+    def in_keys(self, values):
+        self._in_keys = values
+
+    @property
+    def out_keys(self):
+        return ["loss_objective", "loss_critic", "kl", "entropy", "explained_variance"]
+
+    def make_value_estimator(self, value_type: ValueEstimators = None, **hyperparams):
+        """Build the estimator that writes advantages and value targets (default GAE).
+
+        Examples:
+            >>> loss.make_value_estimator(ValueEstimators.GAE, gamma=0.99, lmbda=0.95)  # doctest: +SKIP
+        """
+        value_type, hp = self._prepare_value_estimator_kwargs(value_type, **hyperparams)
+        if value_type is None:
+            return self
+        dispatch_value_estimator(
+            self,
+            value_type,
+            supported=self.SUPPORTED_VALUE_ESTIMATORS,
+            tensor_keys={
+                "advantage": self.tensor_keys.advantage,
+                "value": self.tensor_keys.value,
+                "value_target": self.tensor_keys.value_target,
+                "reward": self.tensor_keys.reward,
+                "done": self.tensor_keys.done,
+                "terminated": self.tensor_keys.terminated,
+                "sample_log_prob": self.tensor_keys.sample_log_prob,
+            },
+            **hp,
+        )
+        return self
+
+    # ------------------------------------------------------------ the policy
+    def get_dist(self, tensordict: TensorDictBase):
+        """π_θ(·|s) on the batch, without writing the new parameters into ``tensordict``
+        (its ``loc``/``scale`` entries, if any, stay those of the collecting policy)."""
+        inputs = tensordict.select(*self.actor_network.in_keys, strict=False)
+        return self.actor_network.get_dist(inputs)
+
+    def _advantage(self, tensordict: TensorDictBase) -> torch.Tensor:
+        key = self.tensor_keys.advantage
+        advantage = tensordict.get(key, None)
+        if advantage is None:
+            raise KeyError(
+                f"TRPOLoss: no advantage under {key!r}. Run loss.value_estimator(batch) first "
+                "(or set_keys(advantage=...) to the key your estimator writes)."
+            )
+        advantage = advantage.detach()
+        if advantage.shape[-1:] == (1,) and advantage.dim() > tensordict.batch_dims:
+            advantage = advantage.squeeze(-1)
+        if self.normalize_advantage and advantage.numel() > 1:
+            advantage = (advantage - advantage.mean()) / advantage.std().clamp_min(1e-8)
+        return advantage
+
+    def _log_prob(self, dist, tensordict: TensorDictBase) -> torch.Tensor:
+        # detached: an action sampled with rsample outside no_grad would otherwise carry
+        # θ-dependence that cancels the score function
+        return dist.log_prob(tensordict.get(self.tensor_keys.action).detach())
+
+    def trust_region_step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """One natural-gradient update of the actor, in place (Algorithm 1 lines 7-9).
+
+        1. ĝ = ∇_θ L(θ) with L the importance-ratio surrogate (eq. 4.6; line 7);
+        2. x ≈ (H + damping·I)⁻¹ ĝ by conjugate gradient, H the Hessian of the mean
+           KL(π_old || π_θ) applied through Fisher-vector products (line 8);
+        3. θ ← θ + α^j sqrt(2δ / xᵀ(H + damping·I)x) x for the smallest j ≤ K whose KL is
+           ≤ δ and whose surrogate improves; otherwise θ is restored exactly (line 9).
+
+        Args:
+            tensordict: a batch of any shape ([T], [envs, T], ...) holding the actor's
+                inputs, ``action``, ``sample_log_prob`` and ``advantage``.
+
+        Returns:
+            A TensorDict of detached diagnostics: ``kl``, ``surrogate_improvement``,
+            ``expected_improvement``, ``line_search_steps``, ``accepted``, ``step_norm``,
+            ``grad_norm``, ``entropy`` and ``rejected_non_finite``.
+        """
+        td = tensordict.reshape(-1)
+        advantage = self._advantage(td)
+        behavior_log_prob = td.get(self.tensor_keys.sample_log_prob).detach()
+        with torch.no_grad():
+            old_dist = self.get_dist(td)
+        entropy = old_dist.entropy().mean()
+        if self.fvp_subsample < 1.0:
+            stride = max(1, round(1.0 / self.fvp_subsample))
+            td_fvp = td[::stride]
+            with torch.no_grad():
+                old_dist_fvp = self.get_dist(td_fvp)
+        else:
+            td_fvp, old_dist_fvp = td, old_dist
+
+        def surrogate_fn() -> torch.Tensor:
+            log_prob = self._log_prob(self.get_dist(td), td)
+            return importance_weighted_surrogate(log_prob, behavior_log_prob, advantage, self.is_clip)
+
+        def kl_fn() -> torch.Tensor:
+            return kl_divergence(old_dist, self.get_dist(td)).mean()
+
+        def fvp_kl_fn() -> torch.Tensor:
+            return kl_divergence(old_dist_fvp, self.get_dist(td_fvp)).mean()
+
+        result = natural_gradient_step(
+            list(self.actor_network.parameters()),
+            surrogate_fn,
+            kl_fn,
+            max_kl=self.max_kl,
+            cg_iters=self.cg_iters,
+            cg_damping=self.cg_damping,
+            backtrack_coef=self.backtrack_coef,
+            max_backtracks=self.max_backtracks,
+            fvp_kl_fn=fvp_kl_fn if td_fvp is not td else None,
+        )
+        return TensorDict(
+            kl=torch.tensor(result.kl),
+            surrogate_improvement=torch.tensor(result.surrogate_improvement),
+            expected_improvement=torch.tensor(result.expected_improvement),
+            line_search_steps=torch.tensor(result.line_search_steps),
+            accepted=torch.tensor(result.accepted),
+            step_norm=torch.tensor(result.step_norm),
+            grad_norm=torch.tensor(result.grad_norm),
+            entropy=entropy.detach(),
+            rejected_non_finite=torch.tensor(result.reason == "non_finite"),
+            batch_size=[],
+        )
+
+    # -------------------------------------------------------------- forward
+    def loss_critic(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor]:
+        """Value regression on ``value_target`` (Algorithm 1 line 10); also returns the
+        explained variance 1 - Var[R̂ - V] / Var[R̂]."""
+        target = tensordict.get(self.tensor_keys.value_target, None)
+        if target is None:
+            raise KeyError(
+                f"TRPOLoss: no value target under {self.tensor_keys.value_target!r}. "
+                "Run loss.value_estimator(batch) first."
+            )
+        inputs = tensordict.select(*self.critic_network.in_keys, strict=False)
+        value = self.critic_network(inputs).get(self.tensor_keys.value)
+        target = target.detach()
+        loss = distance_loss(value, target, loss_function=self.loss_critic_type).mean()
+        with torch.no_grad():
+            explained = 1 - (target - value).var() / target.var().clamp_min(1e-8)
+        return loss, explained
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """Losses on a (mini)batch.
+
+        Returns a TensorDict with ``loss_objective`` = -L(θ) (eq. 4.6, differentiable
+        w.r.t. the actor), ``loss_critic`` (differentiable w.r.t. the critic only), and
+        detached ``kl`` (mean KL from the collecting policy, rebuilt from the batch's
+        stored distribution parameters, to the current actor), ``entropy`` and
+        ``explained_variance``.
+        """
+        dist = self.get_dist(tensordict)
+        log_prob = self._log_prob(dist, tensordict)
+        behavior_log_prob = tensordict.get(self.tensor_keys.sample_log_prob)
+        surrogate = importance_weighted_surrogate(
+            log_prob, behavior_log_prob, self._advantage(tensordict), self.is_clip
+        )
+        loss_critic, explained = self.loss_critic(tensordict)
+        with torch.no_grad():
+            params_keys = self.actor_network.dist_params_keys
+            if all(k in tensordict.keys(True) for k in params_keys):
+                old_dist = self.actor_network.build_dist_from_params(tensordict.select(*params_keys))
+                kl = kl_divergence(old_dist, dist).mean()
+            else:  # no stored distribution: estimate KL(q || π) from the log-ratio
+                kl = (behavior_log_prob - log_prob).mean()
+            entropy = dist.entropy().mean()
+        return TensorDict(
+            loss_objective=-surrogate,
+            loss_critic=loss_critic,
+            kl=kl.detach(),
+            entropy=entropy.detach(),
+            explained_variance=explained.detach(),
+            batch_size=[],
+        )
