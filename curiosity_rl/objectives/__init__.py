@@ -1,0 +1,4 @@
+"""Losses: TRPO (and its trust-region math), Dual TRPO, novelty-model training."""
+from curiosity_rl.objectives.trpo_loss import TRPOLoss
+
+__all__ = ["TRPOLoss"]
