@@ -1,4 +1,5 @@
 """Losses: TRPO (and its trust-region math), Dual TRPO, novelty-model training."""
+from curiosity_rl.objectives.dual_trpo_loss import DualTRPOLoss
 from curiosity_rl.objectives.trpo_loss import TRPOLoss
 
-__all__ = ["TRPOLoss"]
+__all__ = ["TRPOLoss", "DualTRPOLoss"]

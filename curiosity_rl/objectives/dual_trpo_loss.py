@@ -1,0 +1,391 @@
+"""Dual TRPO: an exploratory behaviour policy and an importance-sampled target policy.
+
+The report's chapter 6 and Algorithm 4. The behaviour policy μ_θ collects every batch and
+is trained by TRPO on the combined reward r + β·r_int (lines 9-12); the target policy π_θ̃
+is trained on the same batch, off-policy, on the extrinsic reward only, with the
+importance-weighted surrogate mean[π_θ̃(a|s) / μ_θ(a|s) · Â'] of eq. 6.2 (lines 13-16);
+every ``sync_every`` iterations the target's actor and critic are copied into the
+behaviour's (line 17).
+
+Both policy steps are :meth:`TRPOLoss.trust_region_step` calls on two
+:class:`~curiosity_rl.objectives.TRPOLoss` instances that differ only in their keys (which
+reward, which advantage) and in the denominator of the ratio: for μ it is μ's own
+log-probability at collection (ratio 1 at the start of the step, plain TRPO); for π it is
+the same stored log-probability, which is now μ's, making the ratio the importance weight.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from tensordict.nn import ProbabilisticTensorDictSequential, TensorDictModule
+from tensordict.utils import NestedKey
+from torch import nn
+from torch.distributions import kl_divergence
+from torchrl.objectives import LossModule
+from torchrl.objectives.utils import ValueEstimators
+from torchrl.objectives.value.functional import vtrace_advantage_estimate
+
+from curiosity_rl.objectives.trpo_loss import TRPOLoss
+
+__all__ = ["DualTRPOLoss"]
+
+
+class _DualValueEstimator(nn.Module):
+    """Runs the behaviour's and the target's estimators on one batch; optionally replaces
+    the target critic's regression targets by V-trace targets (Espeholt et al. 2018)."""
+
+    def __init__(self, loss: "DualTRPOLoss", behavior: nn.Module, target: nn.Module, gamma: float | None):
+        super().__init__()
+        self.behavior = behavior
+        self.target = target
+        self.gamma = gamma
+        self._loss = [loss]  # a list, so the loss is not registered as a submodule (cycle)
+
+    @torch.no_grad()
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        self.behavior(tensordict)
+        self.target(tensordict)
+        if self.gamma is not None:
+            self._loss[0]._write_vtrace_targets(tensordict, self.gamma)
+        return tensordict
+
+
+class DualTRPOLoss(LossModule):
+    """Importance-sampled Dual TRPO (report Algorithm 4).
+
+    Args:
+        behavior_actor: μ_θ, the exploratory policy that collects the data.
+        behavior_critic: V_φ on the combined reward; writes ``tensor_keys.value``.
+        target_actor: π_θ̃, the policy trained on extrinsic reward only (the one to
+            evaluate and deploy).
+        target_critic: V_φ̃ on the extrinsic reward; must write a different key,
+            ``tensor_keys.target_value`` (build it with
+            ``make_value_network(spec, out_key="target_state_value")``).
+
+    Keyword Args:
+        max_kl, cg_iters, cg_damping, backtrack_coef, max_backtracks, normalize_advantage,
+        loss_critic_type, fvp_subsample: as in :class:`TRPOLoss`, shared by both steps.
+        is_clip: truncation c of the target's importance ratio, min(π/μ, c); ``None``
+            (default) is the report's untruncated eq. 6.2.
+        target_value_estimator: ``"gae"`` (default, the report: GAE on μ's data) or
+            ``"vtrace"`` (the target critic regresses on V-trace targets, which correct
+            for the mismatch between π and μ; the policy step keeps GAE advantages, which
+            the surrogate already importance-weights).
+        vtrace_rho_thresh, vtrace_c_thresh: ρ̄ and c̄ of V-trace (default 1, 1).
+        sync_every: copy the target's actor and critic into the behaviour's every this many
+            iterations (Algorithm 4 line 17). Default 10.
+        sync_kl: if set, also synchronise when the mean KL(π || μ) on the batch exceeds it
+            (the report's proposed future work, bounding the importance-weight variance).
+        sync_at_start: copy target into behaviour at construction so both start equal.
+
+    Use: ``loss.value_estimator(batch)`` writes both advantages,
+    :meth:`trust_region_step` takes both policy steps, ``loss(batch)["loss_critic"]``
+    fits both critics, :meth:`synchronize` ends the iteration.
+
+    Examples:
+        >>> import torch
+        >>> from tensordict import TensorDict
+        >>> from torchrl.data import Bounded, Composite, Unbounded
+        >>> from curiosity_rl.modules import make_gaussian_actor, make_value_network
+        >>> spec = Composite(observation=Unbounded(shape=(4,)))
+        >>> act = Bounded(-1.0, 1.0, shape=(2,))
+        >>> loss = DualTRPOLoss(
+        ...     make_gaussian_actor(spec, act), make_value_network(spec),
+        ...     make_gaussian_actor(spec, act), make_value_network(spec, out_key="target_state_value"))
+        >>> with torch.no_grad():
+        ...     td = loss.behavior_actor(TensorDict(observation=torch.randn(64, 4), batch_size=[64]))
+        >>> td["advantage"], td["target_advantage"] = torch.randn(64, 1), torch.randn(64, 1)
+        >>> info = loss.trust_region_step(td)
+        >>> float(info["is_ratio_mean"])  # right after a sync, μ == π
+        1.0
+    """
+
+    @dataclass
+    class _AcceptedKeys:
+        """Keys of :class:`DualTRPOLoss`, remappable with :meth:`set_keys`.
+
+        Attributes:
+            reward: the extrinsic reward (under ``"next"``), the target's. ``"reward"``.
+            total_reward: the combined reward r + β·r_int (under ``"next"``), the
+                behaviour's; written by ``NoveltyRewardTransform(total_reward_key=...)``.
+                Defaults to ``"total_reward"``.
+            advantage, value_target, value: the behaviour's (``"advantage"``,
+                ``"value_target"``, ``"state_value"``).
+            target_advantage, target_value_target, target_value: the target's
+                (``"target_advantage"``, ``"target_value_target"``, ``"target_state_value"``).
+            sample_log_prob: μ's log-probability at collection. ``"action_log_prob"``.
+            action, done, terminated: as in TorchRL.
+        """
+
+        reward: NestedKey = "reward"
+        total_reward: NestedKey = "total_reward"
+        advantage: NestedKey = "advantage"
+        value_target: NestedKey = "value_target"
+        value: NestedKey = "state_value"
+        target_advantage: NestedKey = "target_advantage"
+        target_value_target: NestedKey = "target_value_target"
+        target_value: NestedKey = "target_state_value"
+        sample_log_prob: NestedKey = "action_log_prob"
+        action: NestedKey = "action"
+        done: NestedKey = "done"
+        terminated: NestedKey = "terminated"
+
+    default_keys = _AcceptedKeys
+    tensor_keys: _AcceptedKeys
+    default_value_estimator = ValueEstimators.GAE
+
+    def __init__(
+        self,
+        behavior_actor: ProbabilisticTensorDictSequential,
+        behavior_critic: TensorDictModule,
+        target_actor: ProbabilisticTensorDictSequential,
+        target_critic: TensorDictModule,
+        *,
+        max_kl: float = 0.01,
+        cg_iters: int = 10,
+        cg_damping: float = 0.1,
+        backtrack_coef: float = 0.8,
+        max_backtracks: int = 10,
+        normalize_advantage: bool = True,
+        loss_critic_type: str = "l2",
+        fvp_subsample: float = 1.0,
+        is_clip: float | None = None,
+        target_value_estimator: str = "gae",
+        vtrace_rho_thresh: float = 1.0,
+        vtrace_c_thresh: float = 1.0,
+        sync_every: int = 10,
+        sync_kl: float | None = None,
+        sync_at_start: bool = True,
+    ):
+        if target_value_estimator not in ("gae", "vtrace"):
+            raise ValueError(f"target_value_estimator must be 'gae' or 'vtrace', got {target_value_estimator!r}")
+        if sync_every < 1:
+            raise ValueError(f"sync_every must be >= 1, got {sync_every}")
+        if sync_kl is not None and not sync_kl > 0:
+            raise ValueError(f"sync_kl must be > 0 or None, got {sync_kl}")
+        for name, a, b in (("actor", behavior_actor, target_actor), ("critic", behavior_critic, target_critic)):
+            shapes_a = [p.shape for p in a.parameters()]
+            shapes_b = [p.shape for p in b.parameters()]
+            if shapes_a != shapes_b:
+                raise ValueError(f"behavior and target {name}s must have the same architecture to be synchronised")
+        if list(behavior_critic.out_keys) == list(target_critic.out_keys):
+            raise ValueError(
+                f"behavior and target critics both write {behavior_critic.out_keys}; build the target critic "
+                "with make_value_network(spec, out_key='target_state_value')"
+            )
+        super().__init__()
+        common = dict(
+            max_kl=max_kl,
+            cg_iters=cg_iters,
+            cg_damping=cg_damping,
+            backtrack_coef=backtrack_coef,
+            max_backtracks=max_backtracks,
+            normalize_advantage=normalize_advantage,
+            loss_critic_type=loss_critic_type,
+            fvp_subsample=fvp_subsample,
+        )
+        self.behavior_loss = TRPOLoss(behavior_actor, behavior_critic, **common)
+        self.target_loss = TRPOLoss(target_actor, target_critic, is_clip=is_clip, **common)
+        self.is_clip = is_clip
+        self.target_value_estimator = target_value_estimator
+        self.vtrace_rho_thresh = float(vtrace_rho_thresh)
+        self.vtrace_c_thresh = float(vtrace_c_thresh)
+        self.sync_every = int(sync_every)
+        self.sync_kl = sync_kl
+        self.register_buffer("iteration", torch.zeros((), dtype=torch.long))
+        self.register_buffer("num_syncs", torch.zeros((), dtype=torch.long))
+        self.set_keys(value=behavior_critic.out_keys[0], target_value=target_critic.out_keys[0])
+        if sync_at_start:
+            self.sync()
+
+    # ------------------------------------------------------------------ parts
+    @property
+    def behavior_actor(self) -> ProbabilisticTensorDictSequential:
+        return self.behavior_loss.actor_network
+
+    @property
+    def target_actor(self) -> ProbabilisticTensorDictSequential:
+        return self.target_loss.actor_network
+
+    @property
+    def behavior_critic(self) -> TensorDictModule:
+        return self.behavior_loss.critic_network
+
+    @property
+    def target_critic(self) -> TensorDictModule:
+        return self.target_loss.critic_network
+
+    # ------------------------------------------------------------------- keys
+    def _forward_value_estimator_keys(self, **kwargs) -> None:
+        keys = self.tensor_keys
+        shared = dict(sample_log_prob=keys.sample_log_prob, action=keys.action, done=keys.done, terminated=keys.terminated)
+        self.behavior_loss.set_keys(
+            reward=keys.total_reward, advantage=keys.advantage, value_target=keys.value_target, value=keys.value, **shared
+        )
+        self.target_loss.set_keys(
+            reward=keys.reward,
+            advantage=keys.target_advantage,
+            value_target=keys.target_value_target,
+            value=keys.target_value,
+            **shared,
+        )
+
+    @property
+    def in_keys(self):
+        return sorted(set(self.behavior_loss.in_keys) | set(self.target_loss.in_keys), key=str)
+
+    @property
+    def out_keys(self):
+        return [
+            "loss_objective", "loss_critic", "loss_critic_behavior", "loss_critic_target",
+            "explained_variance_behavior", "explained_variance_target", "entropy_behavior", "entropy_target",
+        ]
+
+    def make_value_estimator(self, value_type: ValueEstimators = None, **hyperparams):
+        """Build both estimators (default GAE with the given ``gamma``/``lmbda``).
+
+        The behaviour's reads ``total_reward`` through its critic, the target's reads
+        the extrinsic ``reward`` through its own (Algorithm 4 lines 9-10 and 13-14).
+        With ``target_value_estimator="vtrace"`` the target critic's regression targets
+        are then replaced by V-trace targets with the same ``gamma``.
+        """
+        value_type = value_type or self.default_value_estimator
+        self.behavior_loss.make_value_estimator(value_type, **hyperparams)
+        self.target_loss.make_value_estimator(value_type, **hyperparams)
+        gamma = None
+        if self.target_value_estimator == "vtrace":
+            gamma = float(hyperparams.get("gamma", self.target_loss.value_estimator.gamma))
+        self._value_estimator = _DualValueEstimator(
+            self, self.behavior_loss.value_estimator, self.target_loss.value_estimator, gamma
+        )
+        self.value_type = value_type
+        return self
+
+    def _write_vtrace_targets(self, tensordict: TensorDictBase, gamma: float) -> None:
+        """V-trace targets v_s for the target critic (Espeholt et al. 2018, eq. 1).
+
+        TorchRL's functional ``vtrace_advantage_estimate`` is given log π_θ̃ of the
+        *stored* actions (the ``VTrace`` module of torchrl 0.15 evaluates log π on a
+        fresh sample of π instead, so we compute the log-probabilities here).
+        """
+        keys = self.tensor_keys
+        log_pi = self.target_loss._log_prob(self.target_loss.get_dist(tensordict), tensordict)
+        log_mu = tensordict.get(keys.sample_log_prob)
+        critic = self.target_critic
+        value = critic(tensordict.select(*critic.in_keys, strict=False)).get(keys.target_value)
+        next_td = tensordict.get("next")
+        next_value = critic(next_td.select(*critic.in_keys, strict=False)).get(keys.target_value)
+        reward = tensordict.get(("next", keys.reward))
+        _, value_target = vtrace_advantage_estimate(
+            gamma,
+            log_pi.unsqueeze(-1),
+            log_mu.unsqueeze(-1),
+            value,
+            next_value,
+            reward,
+            tensordict.get(("next", keys.done)),
+            tensordict.get(("next", keys.terminated)),
+            rho_thresh=self.vtrace_rho_thresh,
+            c_thresh=self.vtrace_c_thresh,
+            time_dim=tensordict.ndim - 1,
+        )
+        tensordict.set(keys.target_value_target, value_target)
+
+    # ------------------------------------------------------------ the updates
+    @torch.no_grad()
+    def importance_weights(self, tensordict: TensorDictBase) -> torch.Tensor:
+        """c_s = π_θ̃(a|s) / μ_θ(a|s) for every sample (eq. 6.2), μ as stored at collection."""
+        td = tensordict.reshape(-1)
+        log_pi = self.target_loss._log_prob(self.target_loss.get_dist(td), td)
+        return (log_pi - td.get(self.tensor_keys.sample_log_prob)).exp()
+
+    @torch.no_grad()
+    def kl_target_behavior(self, tensordict: TensorDictBase) -> torch.Tensor:
+        """Mean KL(π_θ̃ || μ_θ) over the batch's states, both at their current parameters."""
+        td = tensordict.reshape(-1)
+        return kl_divergence(self.target_loss.get_dist(td), self.behavior_loss.get_dist(td)).mean()
+
+    def trust_region_step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """Both policy updates of one iteration, in place.
+
+        * behaviour: TRPO on the combined-reward advantages (Algorithm 4 lines 9-12);
+        * target: TRPO on the extrinsic advantages Â' with the importance-weighted
+          surrogate mean[π_θ̃/μ_θ · Â'] (eq. 6.2, lines 13-16); its trust region bounds
+          KL(π_before || π_after).
+
+        Returns detached diagnostics: ``behavior_*`` and ``target_*`` for each step's
+        ``kl``, ``accepted``, ``line_search_steps``, ``surrogate_improvement``,
+        ``step_norm``; the importance ratios of the target before its step
+        (``is_ratio_mean``, ``is_ratio_max``, and ``ess``, the effective sample size
+        (Σc)²/(N·Σc²) in (0, 1]); and ``kl_target_behavior`` = KL(π || μ_collect).
+        """
+        with torch.no_grad():
+            weights = self.importance_weights(tensordict)
+            ess = weights.sum().pow(2) / (weights.numel() * weights.pow(2).sum()).clamp_min(1e-12)
+            kl_pi_mu = self.kl_target_behavior(tensordict)
+        behavior = self.behavior_loss.trust_region_step(tensordict)
+        target = self.target_loss.trust_region_step(tensordict)
+        out = TensorDict(
+            is_ratio_mean=weights.mean(),
+            is_ratio_max=weights.max(),
+            ess=ess,
+            kl_target_behavior=kl_pi_mu,
+            batch_size=[],
+        )
+        for name in ("kl", "accepted", "line_search_steps", "surrogate_improvement", "expected_improvement",
+                     "step_norm", "entropy"):
+            out.set(f"behavior_{name}", behavior.get(name))
+            out.set(f"target_{name}", target.get(name))
+        return out
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """Both losses on a (mini)batch: ``loss_objective`` = -L_μ - L_π (each
+        differentiable w.r.t. its own actor only), ``loss_critic`` = behaviour's + target's
+        value losses (each w.r.t. its own critic), and detached per-part diagnostics."""
+        behavior = self.behavior_loss(tensordict)
+        target = self.target_loss(tensordict)
+        return TensorDict(
+            loss_objective=behavior["loss_objective"] + target["loss_objective"],
+            loss_critic=behavior["loss_critic"] + target["loss_critic"],
+            loss_critic_behavior=behavior["loss_critic"].detach(),
+            loss_critic_target=target["loss_critic"].detach(),
+            explained_variance_behavior=behavior["explained_variance"],
+            explained_variance_target=target["explained_variance"],
+            entropy_behavior=behavior["entropy"],
+            entropy_target=target["entropy"],
+            batch_size=[],
+        )
+
+    # ----------------------------------------------------------------- sync
+    @torch.no_grad()
+    def sync(self) -> None:
+        """θ ← θ̃, φ ← φ̃ (Algorithm 4 line 17): exact in-place copies, so a collector
+        holding the behaviour actor acts with the target's weights from now on."""
+        for dst, src in ((self.behavior_actor, self.target_actor), (self.behavior_critic, self.target_critic)):
+            for p_dst, p_src in zip(dst.parameters(), src.parameters()):
+                p_dst.copy_(p_src)
+            for b_dst, b_src in zip(dst.buffers(), src.buffers()):
+                b_dst.copy_(b_src)
+
+    @torch.no_grad()
+    def synchronize(self, tensordict: TensorDictBase | None = None) -> TensorDictBase:
+        """End an iteration: count it, and synchronise if due.
+
+        A sync happens when the iteration count is a multiple of ``sync_every``, or when
+        ``sync_kl`` is set and the mean KL(π || μ) on ``tensordict``'s states exceeds it.
+        Returns ``synced`` (bool), ``kl_target_behavior`` (before any sync; NaN if no
+        batch was given) and ``iteration``.
+        """
+        self.iteration += 1
+        kl = self.kl_target_behavior(tensordict) if tensordict is not None else torch.tensor(float("nan"))
+        due = int(self.iteration) % self.sync_every == 0
+        if self.sync_kl is not None and tensordict is not None and kl.item() > self.sync_kl:
+            due = True
+        if due:
+            self.sync()
+            self.num_syncs += 1
+        return TensorDict(
+            synced=torch.tensor(due), kl_target_behavior=kl, iteration=self.iteration.clone(), batch_size=[]
+        )

@@ -1,0 +1,232 @@
+"""DualTRPOLoss: reduction to TRPO at sync, IS-weighted gradient, reward separation, sync rules."""
+import copy
+
+import pytest
+import torch
+from tensordict import TensorDict
+from torchrl.data import Bounded, Composite, Unbounded
+from torchrl.objectives import ValueEstimators
+
+from curiosity_rl.modules import make_gaussian_actor, make_value_network
+from curiosity_rl.objectives import DualTRPOLoss, TRPOLoss
+from curiosity_rl.objectives.trust_region import get_flat_params
+
+OBS_DIM, ACT_DIM = 3, 2
+SPEC = Composite(observation=Unbounded(shape=(OBS_DIM,)))
+ACT = Bounded(-1.0, 1.0, shape=(ACT_DIM,))
+
+
+def make_dual(hidden=(8,), seed=0, **kwargs):
+    torch.manual_seed(seed)
+    parts = [
+        make_gaussian_actor(SPEC, ACT, hidden_sizes=hidden),
+        make_value_network(SPEC, hidden_sizes=hidden),
+        make_gaussian_actor(SPEC, ACT, hidden_sizes=hidden),
+        make_value_network(SPEC, hidden_sizes=hidden, out_key="target_state_value"),
+    ]
+    parts = [p.double() for p in parts]
+    return DualTRPOLoss(*parts, **kwargs)
+
+
+def collect(actor, shape=(40,), seed=1):
+    """A batch acted by ``actor`` (stored log-prob and loc/scale are the actor's)."""
+    g = torch.Generator().manual_seed(seed)
+    with torch.no_grad():
+        td = actor(TensorDict(observation=torch.randn(*shape, OBS_DIM, generator=g, dtype=torch.float64),
+                              batch_size=shape))
+    done = torch.zeros(*shape, 1, dtype=torch.bool)
+    done[..., -1, :] = True
+    reward = torch.randn(*shape, 1, generator=g, dtype=torch.float64)
+    intrinsic = torch.rand(*shape, 1, generator=g, dtype=torch.float64)
+    td["next"] = TensorDict(
+        observation=torch.randn(*shape, OBS_DIM, generator=g, dtype=torch.float64),
+        reward=reward,
+        intrinsic_reward=intrinsic,
+        total_reward=reward + 0.5 * intrinsic,
+        done=done,
+        terminated=done.clone(),
+        batch_size=shape,
+    )
+    return td
+
+
+def perturb(module, scale=0.2, seed=5):
+    g = torch.Generator().manual_seed(seed)
+    with torch.no_grad():
+        for p in module.parameters():
+            p.add_(scale * torch.randn(p.shape, generator=g, dtype=p.dtype))
+
+
+def test_after_sync_target_step_equals_trpo_step_and_ratios_are_one():
+    loss = make_dual()
+    assert torch.equal(get_flat_params(list(loss.behavior_actor.parameters())),
+                       get_flat_params(list(loss.target_actor.parameters())))
+    td = collect(loss.behavior_actor)
+    g = torch.Generator().manual_seed(2)
+    td["advantage"] = torch.randn(40, 1, generator=g, dtype=torch.float64)
+    td["target_advantage"] = torch.randn(40, 1, generator=g, dtype=torch.float64)
+    assert torch.allclose(loss.importance_weights(td), torch.ones(40, dtype=torch.float64), atol=1e-12)
+
+    reference_actor = copy.deepcopy(loss.target_actor)
+    reference = TRPOLoss(reference_actor, copy.deepcopy(loss.target_critic))
+    ref_td = td.clone()
+    ref_td["advantage"] = td["target_advantage"]
+    ref_info = reference.trust_region_step(ref_td)
+
+    info = loss.trust_region_step(td)
+    assert info["is_ratio_mean"].item() == pytest.approx(1.0, abs=1e-12)
+    assert info["is_ratio_max"].item() == pytest.approx(1.0, abs=1e-12)
+    assert info["ess"].item() == pytest.approx(1.0, abs=1e-12)
+    assert info["target_accepted"].item() and ref_info["accepted"].item()
+    assert torch.allclose(get_flat_params(list(loss.target_actor.parameters())),
+                          get_flat_params(list(reference_actor.parameters())), atol=1e-6)
+    # the two policies took different steps: the behaviour followed the other advantages
+    assert not torch.allclose(get_flat_params(list(loss.behavior_actor.parameters())),
+                              get_flat_params(list(loss.target_actor.parameters())))
+
+
+def analytic_is_policy_gradient(actor, td, advantage, is_clip=None):
+    """mean[c · Â · ∇log π(a|s)] for a linear-mean Gaussian policy, written out by hand:
+    ∇_W log π = ((a - Ws - b)/σ²) sᵀ, ∇_b = (a - Ws - b)/σ², ∇_logσ = (a - μ)²/σ² - 1."""
+    net = actor.module[0].module
+    (linear,) = [m for m in net.mean.modules() if isinstance(m, torch.nn.Linear)]
+    s, a = td["observation"], td["action"]
+    with torch.no_grad():
+        mean = s @ linear.weight.T + linear.bias
+        sigma2 = net.log_std.exp().pow(2)
+        log_pi = actor.get_dist(td.select("observation")).log_prob(a)
+        c = (log_pi - td["action_log_prob"]).exp()
+        if is_clip is not None:
+            c = c.clamp(max=is_clip)
+        w = (c * advantage)[:, None] / len(c)
+        z = (a - mean) / sigma2
+        grads = {
+            "log_std": (w * ((a - mean).pow(2) / sigma2 - 1)).sum(0),
+            "weight": (w * z).T @ s,
+            "bias": (w * z).sum(0),
+        }
+    return grads, c
+
+
+@pytest.mark.parametrize("is_clip", [None, 1.1])
+def test_target_surrogate_gradient_is_the_importance_weighted_policy_gradient(is_clip):
+    loss = make_dual(hidden=(), is_clip=is_clip, normalize_advantage=False)
+    perturb(loss.behavior_actor)  # μ moves away from π
+    td = collect(loss.behavior_actor)
+    adv = torch.randn(40, generator=torch.Generator().manual_seed(3), dtype=torch.float64)
+    td["target_advantage"] = adv[:, None]
+    td["target_value_target"] = torch.zeros(40, 1, dtype=torch.float64)
+    objective = loss.target_loss(td)["loss_objective"]
+    net = loss.target_actor.module[0].module
+    (linear,) = [m for m in net.mean.modules() if isinstance(m, torch.nn.Linear)]
+    g_log_std, g_w, g_b = torch.autograd.grad(-objective, [net.log_std, linear.weight, linear.bias])
+    expected, c = analytic_is_policy_gradient(loss.target_actor, td, adv, is_clip)
+    assert c.std() > 0.05  # the ratios really differ from 1
+    assert torch.allclose(g_log_std, expected["log_std"], atol=1e-10)
+    assert torch.allclose(g_w, expected["weight"], atol=1e-10)
+    assert torch.allclose(g_b, expected["bias"], atol=1e-10)
+    if is_clip is not None:
+        assert c.max() <= is_clip
+        weights = loss.importance_weights(td)
+        assert weights.max() > is_clip  # the cap was active on this batch
+
+
+@pytest.mark.parametrize("estimator", ["gae", "vtrace"])
+def test_intrinsic_reward_reaches_behaviour_targets_only(estimator):
+    loss = make_dual(target_value_estimator=estimator)
+    perturb(loss.behavior_actor)
+    loss.make_value_estimator(ValueEstimators.GAE, gamma=0.99, lmbda=0.95)
+    td = collect(loss.behavior_actor, shape=(2, 20))
+    loss.value_estimator(td)
+    scaled = td.clone()
+    for k in ("advantage", "value_target", "target_advantage", "target_value_target"):
+        del scaled[k]
+    scaled["next", "total_reward"] = scaled["next", "reward"] + 1000 * 0.5 * scaled["next", "intrinsic_reward"]
+    loss.value_estimator(scaled)
+    assert torch.allclose(td["target_value_target"], scaled["target_value_target"], atol=1e-12)
+    assert torch.allclose(td["target_advantage"], scaled["target_advantage"], atol=1e-12)
+    assert not torch.allclose(td["value_target"], scaled["value_target"])
+
+
+def test_vtrace_targets_differ_from_gae_when_policies_differ():
+    gae, vtrace = make_dual(), make_dual(target_value_estimator="vtrace")
+    for loss in (gae, vtrace):
+        perturb(loss.behavior_actor)
+        loss.make_value_estimator(ValueEstimators.GAE, gamma=0.99, lmbda=1.0)
+    td = collect(gae.behavior_actor, shape=(2, 20))
+    a, b = td.clone(), td.clone()
+    gae.value_estimator(a)
+    vtrace.value_estimator(b)
+    assert not torch.allclose(a["target_value_target"], b["target_value_target"])
+    # with μ == π and λ = 1, V-trace with ρ̄ = c̄ = 1 reduces to the n-step return = GAE(λ=1) target
+    same_gae, same_vtrace = make_dual(), make_dual(target_value_estimator="vtrace")
+    for loss in (same_gae, same_vtrace):
+        loss.make_value_estimator(ValueEstimators.GAE, gamma=0.99, lmbda=1.0)
+    td = collect(same_gae.behavior_actor, shape=(2, 20))
+    a, b = td.clone(), td.clone()
+    same_gae.value_estimator(a)
+    same_vtrace.value_estimator(b)
+    assert torch.allclose(a["target_value_target"], b["target_value_target"], atol=1e-8)
+
+
+def test_sync_every_triggers_exactly_and_copies_exactly():
+    loss = make_dual(sync_every=3)
+    td = collect(loss.behavior_actor)
+    synced = []
+    for _ in range(7):
+        perturb(loss.target_actor, seed=len(synced))
+        perturb(loss.target_critic, seed=len(synced) + 100)
+        synced.append(bool(loss.synchronize(td)["synced"]))
+    assert synced == [False, False, True, False, False, True, False]
+    assert int(loss.num_syncs) == 2
+    # after the last (unsynced) perturbation they differ; a sync makes them bit-identical
+    assert not torch.equal(get_flat_params(list(loss.behavior_actor.parameters())),
+                           get_flat_params(list(loss.target_actor.parameters())))
+    loss.sync()
+    for a, b in ((loss.behavior_actor, loss.target_actor), (loss.behavior_critic, loss.target_critic)):
+        for p, q in zip(a.parameters(), b.parameters()):
+            assert torch.equal(p, q) and p is not q
+
+
+def test_sync_kl_triggers_when_policies_drift():
+    loss = make_dual(sync_every=1000, sync_kl=0.05)
+    td = collect(loss.behavior_actor)
+    assert not bool(loss.synchronize(td)["synced"])  # equal policies: KL 0
+    with torch.no_grad():
+        loss.target_actor.module[0].module.log_std.add_(0.1)  # KL(π||μ) ≈ 2 dims × 0.011
+    out = loss.synchronize(td)
+    assert 0 < out["kl_target_behavior"].item() < 0.05 and not bool(out["synced"])
+    with torch.no_grad():
+        loss.target_actor.module[0].module.log_std.add_(0.5)
+    out = loss.synchronize(td)
+    assert out["kl_target_behavior"].item() > 0.05 and bool(out["synced"])
+    assert loss.kl_target_behavior(td).item() == 0.0
+
+
+def test_forward_and_state_dict_cover_both_halves():
+    loss = make_dual()
+    loss.make_value_estimator(ValueEstimators.GAE, gamma=0.99, lmbda=0.95)
+    td = collect(loss.behavior_actor, shape=(2, 10))
+    loss.value_estimator(td)
+    out = loss(td)
+    out["loss_critic"].backward()
+    for critic in (loss.behavior_critic, loss.target_critic):
+        assert all(p.grad is not None for p in critic.parameters())
+    for actor in (loss.behavior_actor, loss.target_actor):
+        assert all(p.grad is None for p in actor.parameters())
+    info = loss.trust_region_step(td)
+    assert info["behavior_accepted"].item() and info["target_accepted"].item()
+    state = loss.state_dict()
+    assert any(k.startswith("behavior_loss.") for k in state) and any(k.startswith("target_loss.") for k in state)
+    assert "iteration" in state
+
+
+def test_mismatched_or_shared_critic_keys_are_refused():
+    torch.manual_seed(0)
+    with pytest.raises(ValueError, match="target_state_value"):
+        DualTRPOLoss(make_gaussian_actor(SPEC, ACT), make_value_network(SPEC),
+                     make_gaussian_actor(SPEC, ACT), make_value_network(SPEC))
+    with pytest.raises(ValueError, match="architecture"):
+        DualTRPOLoss(make_gaussian_actor(SPEC, ACT), make_value_network(SPEC),
+                     make_gaussian_actor(SPEC, ACT, hidden_sizes=(3,)),
+                     make_value_network(SPEC, out_key="target_state_value"))
