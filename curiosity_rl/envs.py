@@ -1,0 +1,334 @@
+"""TorchRL environment builders for gymnasium (MuJoCo) and dm-control tasks.
+
+:func:`make_env` returns a :class:`~torchrl.envs.TransformedEnv` whose observation is a
+single float32 vector under ``"observation"``, optionally normalised by
+:class:`RunningObservationNorm`, with ``"step_count"`` (from
+:class:`~torchrl.envs.StepCounter`) and ``"episode_reward"`` (from
+:class:`~torchrl.envs.RewardSum`). The transform stack is::
+
+    [dm-control only: Unsqueeze/Flatten of non-1-D entries, CatTensors(sorted keys)]
+    DoubleToFloat -> [RunningObservationNorm] -> StepCounter -> RewardSum
+
+Batched envs (``num_envs > 1``) are a :class:`~torchrl.envs.SerialEnv` of single envs
+with the transforms on the *outer* env, so the normaliser's statistics are shared by all
+copies. Action specs are left bounded as the task declares (the policy clips).
+
+Examples:
+    >>> from curiosity_rl.training.config import EnvConfig
+    >>> env = make_env(EnvConfig(name="Hopper-v5"), seed=0)
+    >>> td = env.rollout(5)
+    >>> td["next", "observation"].shape, td["next", "observation"].dtype
+    (torch.Size([5, 11]), torch.float32)
+    >>> env_spec_dims(env)
+    (11, 3)
+    >>> norm = get_obs_norm(env)
+    >>> eval_env = make_eval_env(EnvConfig(name="Hopper-v5"), seed=1, obs_norm_state_dict=norm.state_dict())
+    >>> get_obs_norm(eval_env).training
+    False
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+import inspect
+from collections.abc import Mapping
+from typing import Any
+
+import torch
+from tensordict import TensorDictBase
+from torchrl.data import Composite, Unbounded
+from torchrl.envs import (
+    CatTensors,
+    Compose,
+    DMControlEnv,
+    DoubleToFloat,
+    EnvBase,
+    FlattenObservation,
+    GymEnv,
+    RewardSum,
+    SerialEnv,
+    StepCounter,
+    Transform,
+    TransformedEnv,
+    UnsqueezeTransform,
+)
+
+from curiosity_rl.modules.running_stats import RunningMeanStd
+
+__all__ = [
+    "RunningObservationNorm",
+    "make_env",
+    "make_eval_env",
+    "get_obs_norm",
+    "env_spec_dims",
+]
+
+OBS_KEY = "observation"
+
+
+class RunningObservationNorm(Transform):
+    """Normalise observations by running mean and std, clipped to ``±clip``.
+
+    Statistics (a :class:`~curiosity_rl.modules.running_stats.RunningMeanStd` under
+    ``self.stats``; buffers ``stats.mean``, ``stats.var``, ``stats.count`` in
+    ``state_dict``) are updated with every raw observation seen in ``env.step`` and
+    ``env.reset`` while the transform is in training mode; ``.eval()`` freezes them. In a
+    batched env (transform on the outer env) every copy feeds the same statistics. On a
+    partial reset only the envs that were actually reset contribute.
+
+    Calling the transform on a tensordict (``norm(td)``, e.g. on replay-buffer samples)
+    normalises ``in_keys`` with the current statistics and never updates them.
+
+    Args:
+        shape: shape of one observation (e.g. ``(11,)``).
+        in_keys: observation entries to normalise (default ``["observation"]``).
+        out_keys: where to write them (default: in place).
+        clip: normalised values are clamped to ``[-clip, clip]``.
+        epsilon: initial pseudo-count of the statistics.
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> norm = RunningObservationNorm((2,))
+        >>> norm.stats.update(torch.tensor([[0.0, 10.0], [2.0, 30.0]]))
+        >>> out = norm(TensorDict(observation=torch.tensor([[1.0, 20.0]]), batch_size=[1]))
+        >>> out["observation"].abs().max().item() < 1e-3
+        True
+    """
+
+    def __init__(
+        self,
+        shape: tuple[int, ...] | torch.Size,
+        in_keys: list | None = None,
+        out_keys: list | None = None,
+        clip: float = 10.0,
+        epsilon: float = 1e-4,
+    ):
+        in_keys = [OBS_KEY] if in_keys is None else list(in_keys)
+        out_keys = list(in_keys) if out_keys is None else list(out_keys)
+        super().__init__(in_keys=in_keys, out_keys=out_keys)
+        self.clip = float(clip)
+        self.shape = torch.Size(shape)
+        self.stats = RunningMeanStd(self.shape, epsilon=epsilon)
+
+    # -- pure normalisation (works on any batch) --------------------------------------
+    def _apply_transform(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.stats.normalize(obs, clip=self.clip).to(obs.dtype)
+
+    # -- env hooks: update (if training), then normalise ---------------------------
+    def _update(self, obs: torch.Tensor, mask: torch.Tensor | None = None) -> None:
+        if not self.training:
+            return
+        if mask is not None:
+            batch_ndim = obs.ndim - len(self.shape)
+            mask = mask.to(torch.bool)
+            while mask.ndim > batch_ndim:
+                mask = mask.any(-1)
+            obs = obs[mask.expand(obs.shape[:batch_ndim])]
+        # ``self.training`` (this object's flag) is authoritative: TorchRL's spec machinery
+        # makes shallow clones of transforms (``Transform.clone`` shares sub-modules) and
+        # puts them in eval mode, which flips the shared ``stats`` module's own flag.
+        self.stats.train(True)
+        self.stats.update(obs)
+
+    def _normalise_td(self, next_tensordict: TensorDictBase, mask: torch.Tensor | None) -> TensorDictBase:
+        for in_key, out_key in zip(self.in_keys, self.out_keys, strict=True):
+            obs = next_tensordict.get(in_key, None)
+            if obs is None:
+                if self.missing_tolerance:
+                    continue
+                raise KeyError(f"{type(self).__name__}: {in_key!r} not found in {next_tensordict}")
+            self._update(obs, mask)
+            next_tensordict.set(out_key, self._apply_transform(obs))
+        return next_tensordict
+
+    def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        return self._normalise_td(next_tensordict, None)
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        mask = None
+        if tensordict is not None and "_reset" in tensordict.keys():
+            mask = tensordict.get("_reset")
+        return self._normalise_td(tensordict_reset, mask)
+
+    def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+        for in_key, out_key in zip(self.in_keys, self.out_keys, strict=True):
+            spec = observation_spec[in_key]
+            observation_spec[out_key] = Unbounded(shape=spec.shape, dtype=spec.dtype, device=spec.device)
+        return observation_spec
+
+    def __repr__(self) -> str:
+        return (f"{type(self).__name__}(keys={self.in_keys}, shape={tuple(self.shape)}, "
+                f"clip={self.clip}, training={self.training})")
+
+
+# --------------------------------------------------------------------------- builders
+def _get(cfg: Any, name: str, default: Any = None) -> Any:
+    if isinstance(cfg, Mapping):
+        return cfg.get(name, default)
+    return getattr(cfg, name, default)
+
+
+def _split_dmc(name: str) -> tuple[str, str]:
+    domain, sep, task = name.partition("-")
+    if not sep or not domain or not task:
+        raise ValueError(f"dm-control env names are 'domain-task' (e.g. 'walker-walk'), got {name!r}")
+    return domain, task
+
+
+def _dmc_accepts_time_limit(domain: str, task: str) -> bool:
+    from dm_control import suite
+
+    try:
+        fn = suite._DOMAINS[domain].SUITE[task]
+        return "time_limit" in inspect.signature(fn).parameters
+    except (KeyError, TypeError, ValueError):
+        return False
+
+
+def _make_base_env(backend: str, name: str, max_episode_steps: int | None) -> EnvBase:
+    """One un-transformed env (module-level so that ``functools.partial`` of it pickles)."""
+    if backend == "gym":
+        kwargs = {} if max_episode_steps is None else {"max_episode_steps": int(max_episode_steps)}
+        return GymEnv(name, **kwargs)
+    if backend == "dmc":
+        domain, task = _split_dmc(name)
+        kwargs = {}
+        if max_episode_steps is not None and _dmc_accepts_time_limit(domain, task):
+            # The StepCounter enforces the limit; lift the suite's own (1000 steps) so a
+            # longer limit works too.
+            kwargs["time_limit"] = float("inf")
+        return DMControlEnv(domain, task, **kwargs)
+    raise ValueError(f"unknown env backend {backend!r} (expected 'gym' or 'dmc')")
+
+
+def _dmc_flatten_transforms(base: EnvBase) -> list[Transform]:
+    """Make every dm-control observation entry 1-D, then concatenate them (sorted keys)."""
+    batch_ndim = len(base.batch_size)
+    spec = base.observation_spec
+    keys = sorted(k for k in spec.keys(True, True) if isinstance(k, str) or len(k) == 1)
+    keys = [k if isinstance(k, str) else k[0] for k in keys]
+    transforms: list[Transform] = []
+    scalars = [k for k in keys if spec[k].ndim - batch_ndim == 0]
+    if scalars:
+        transforms.append(UnsqueezeTransform(dim=-1, in_keys=scalars, out_keys=scalars))
+    for k in keys:
+        nd = spec[k].ndim - batch_ndim
+        if nd > 1:
+            transforms.append(FlattenObservation(first_dim=-nd, last_dim=-1, in_keys=[k], out_keys=[k]))
+    transforms.append(CatTensors(in_keys=keys, out_key=OBS_KEY, del_keys=True))
+    return transforms
+
+
+def make_env(env_cfg: Any, seed: int, *, train: bool = True) -> TransformedEnv:
+    """Build, seed and return the (possibly batched) training or evaluation env.
+
+    Args:
+        env_cfg: an :class:`~curiosity_rl.training.config.EnvConfig` (or any object /
+            mapping with ``backend``, ``name``, ``num_envs``, ``normalize_obs``,
+            ``max_episode_steps``).
+        seed: seed of the env (``env.set_seed(seed)``; copy ``i`` of a batched env gets
+            the ``i``-th seed of TorchRL's seed chain). Rollouts are reproducible for a
+            given seed (and torch RNG state of the policy) on one machine.
+        train: when ``False`` the observation normaliser is created in eval mode (frozen).
+
+    Returns:
+        A :class:`~torchrl.envs.TransformedEnv` with batch size ``[]`` (``num_envs == 1``)
+        or ``[num_envs]``.
+
+    Examples:
+        >>> from curiosity_rl.training.config import EnvConfig
+        >>> env = make_env(EnvConfig(backend="dmc", name="walker-walk", num_envs=2), seed=0)
+        >>> env.batch_size, env.observation_spec["observation"].shape
+        (torch.Size([2]), torch.Size([2, 24]))
+    """
+    backend = _get(env_cfg, "backend", "gym")
+    name = _get(env_cfg, "name")
+    num_envs = int(_get(env_cfg, "num_envs", 1))
+    normalize_obs = bool(_get(env_cfg, "normalize_obs", True))
+    max_steps = _get(env_cfg, "max_episode_steps", None)
+    if num_envs < 1:
+        raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+
+    factory = functools.partial(_make_base_env, backend, name, max_steps)
+    if num_envs == 1:
+        base = factory()
+    else:
+        # SerialEnv rather than GymEnv(name, num_envs=n): GymEnv's vectorised form is a
+        # gymnasium AsyncVectorEnv (spawned worker processes, ~3 s start-up per env, and a
+        # `if __name__ == "__main__"` guard needed in scripts). Measured on this 2-core
+        # machine, random-action rollouts of Hopper-v5 (500 steps after warm-up):
+        #   num_envs=2: GymEnv 1149 frames/s vs SerialEnv 2464 frames/s
+        #   num_envs=4: GymEnv 1742 frames/s vs SerialEnv 2610 frames/s
+        # (single GymEnv: 2963 frames/s). SerialEnv also works for dm-control.
+        base = SerialEnv(num_envs, factory)
+
+    transforms: list[Transform] = []
+    if backend == "dmc":
+        transforms += _dmc_flatten_transforms(base)
+    transforms.append(DoubleToFloat())
+    env = TransformedEnv(base, Compose(*transforms))
+    if normalize_obs:
+        obs_spec = env.observation_spec[OBS_KEY]
+        shape = obs_spec.shape[len(env.batch_size):]
+        env.append_transform(RunningObservationNorm(shape))
+    env.append_transform(StepCounter(max_steps=None if max_steps is None else int(max_steps)))
+    env.append_transform(RewardSum(in_keys=["reward"], out_keys=["episode_reward"]))
+    # TorchRL puts every transform in eval mode when it is attached; the normaliser
+    # learns only in training mode, so set the mode explicitly.
+    env.train(bool(train))
+    env.set_seed(int(seed))
+    return env
+
+
+def get_obs_norm(env: EnvBase) -> RunningObservationNorm | None:
+    """The :class:`RunningObservationNorm` in ``env``'s transform stack, or ``None``."""
+    while isinstance(env, TransformedEnv):
+        transform = env.transform
+        stack = list(transform) if isinstance(transform, Compose) else [transform]
+        for t in stack:
+            if isinstance(t, RunningObservationNorm):
+                return t
+        env = env.base_env
+    return None
+
+
+def make_eval_env(
+    env_cfg: Any,
+    seed: int,
+    obs_norm_state_dict: Mapping[str, torch.Tensor] | None = None,
+) -> TransformedEnv:
+    """A separate single-copy env whose normaliser is loaded from a state dict and frozen.
+
+    Args:
+        env_cfg: as for :func:`make_env`; ``num_envs`` is forced to 1.
+        seed: seed of the evaluation env (use one distinct from the training seed).
+        obs_norm_state_dict: ``get_obs_norm(train_env).state_dict()``; required when
+            ``normalize_obs`` is on unless you want the untrained (identity) statistics.
+
+    Examples:
+        >>> from curiosity_rl.training.config import EnvConfig
+        >>> env = make_eval_env(EnvConfig(name="Hopper-v5"), seed=123, obs_norm_state_dict=None)
+        >>> env.batch_size
+        torch.Size([])
+    """
+    if dataclasses.is_dataclass(env_cfg) and not isinstance(env_cfg, type):
+        env_cfg = dataclasses.replace(env_cfg, num_envs=1)
+    else:
+        env_cfg = {f: _get(env_cfg, f) for f in ("backend", "name", "normalize_obs", "max_episode_steps")}
+        env_cfg["num_envs"] = 1
+    env = make_env(env_cfg, seed, train=False)
+    norm = get_obs_norm(env)
+    if obs_norm_state_dict is not None:
+        if norm is None:
+            raise ValueError("obs_norm_state_dict given but normalize_obs is off for this env")
+        norm.load_state_dict(dict(obs_norm_state_dict))
+    env.eval()
+    return env
+
+
+def env_spec_dims(env: EnvBase) -> tuple[int, int]:
+    """``(obs_dim, action_dim)`` of an env with a flat ``"observation"`` and ``"action"``."""
+    batch_ndim = len(env.batch_size)
+    obs_shape = env.observation_spec[OBS_KEY].shape[batch_ndim:]
+    act_shape = env.action_spec.shape[batch_ndim:]
+    return int(torch.Size(obs_shape).numel()), int(torch.Size(act_shape).numel())

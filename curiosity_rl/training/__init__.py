@@ -1,0 +1,1 @@
+"""Training loop pieces: configuration, run management."""

@@ -1,0 +1,190 @@
+"""Tests of curiosity_rl.envs on real gymnasium (MuJoCo) and dm-control tasks."""
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import pytest
+import torch
+from tensordict import TensorDict
+from torchrl.envs import SerialEnv
+from torchrl.envs.utils import check_env_specs
+
+from curiosity_rl.envs import (
+    RunningObservationNorm,
+    env_spec_dims,
+    get_obs_norm,
+    make_env,
+    make_eval_env,
+)
+from curiosity_rl.training.config import EnvConfig
+
+HOPPER = EnvConfig(backend="gym", name="Hopper-v5")
+WALKER = EnvConfig(backend="dmc", name="walker-walk")
+
+
+def _rollout(env, steps, seed=0):
+    torch.manual_seed(seed)  # env.rollout without a policy uses env.rand_action (torch RNG)
+    return env.rollout(steps, break_when_any_done=False)
+
+
+@pytest.mark.parametrize("cfg, obs_dim, act_dim", [(HOPPER, 11, 3), (WALKER, 24, 6)], ids=["hopper", "walker"])
+def test_build_specs_and_keys(cfg, obs_dim, act_dim):
+    env = make_env(cfg, seed=0)
+    check_env_specs(env)
+    assert env.batch_size == torch.Size([])
+    assert env_spec_dims(env) == (obs_dim, act_dim)
+    td = _rollout(env, 20)
+    obs = td["next", "observation"]
+    assert obs.dtype == torch.float32 and obs.shape == (20, obs_dim)
+    assert td["observation"].dtype == torch.float32
+    assert td["action"].dtype == torch.float32
+    assert td["next", "episode_reward"].shape == (20, 1)
+    assert td["next", "step_count"].shape == (20, 1)
+    # step_count counts (reset to 1 after each end of episode)
+    steps = td["next", "step_count"][:, 0]
+    assert steps[0] == 1 and (steps[1:] <= steps[:-1] + 1).all()
+    # episode_reward is the running sum of rewards within an episode
+    first_done = int(td["next", "done"][:, 0].nonzero()[0]) if td["next", "done"].any() else 19
+    torch.testing.assert_close(td["next", "episode_reward"][first_done],
+                               td["next", "reward"][: first_done + 1].sum(0))
+    assert env.action_spec.space.low.min() >= -1 and env.action_spec.space.high.max() <= 1
+    assert isinstance(get_obs_norm(env), RunningObservationNorm)
+    env.close()
+
+
+def test_batched_env_shares_stats():
+    env = make_env(EnvConfig(name="Hopper-v5", num_envs=2), seed=0)
+    assert isinstance(env.base_env, SerialEnv)
+    assert env.batch_size == torch.Size([2])
+    check_env_specs(env)
+    norm = get_obs_norm(env)
+    count0 = norm.stats.count.item()
+    td = _rollout(env, 30)
+    assert td.shape == (2, 30) and td["next", "observation"].shape == (2, 30, 11)
+    assert td["next", "episode_reward"].shape == (2, 30, 1)
+    n_resets = int(td["next", "done"][:, :-1].sum())  # the last step is not followed by a reset
+    # one shared normaliser: every step of both copies, plus the initial and partial resets
+    assert norm.stats.count.item() - count0 == pytest.approx(2 * 30 + 2 + n_resets, abs=1e-2)
+    # the two copies are seeded differently
+    assert not torch.equal(td["observation"][0, 0], td["observation"][1, 0])
+    env.close()
+
+
+def test_dmc_batched_and_step_limit():
+    env = make_env(EnvConfig(backend="dmc", name="walker-walk", num_envs=2, max_episode_steps=5), seed=1)
+    td = _rollout(env, 12)
+    assert td["next", "observation"].shape == (2, 12, 24)
+    truncated = td["next", "truncated"][0, :, 0]
+    assert truncated.nonzero().flatten().tolist() == [4, 9]
+    env.close()
+
+
+def test_gym_max_episode_steps_above_default_limit_is_counted():
+    env = make_env(EnvConfig(name="Hopper-v5", max_episode_steps=3), seed=0)
+    td = _rollout(env, 7)
+    assert td["next", "step_count"][:, 0].max() <= 3
+    env.close()
+
+
+@pytest.mark.parametrize("cfg", [HOPPER, WALKER, EnvConfig(name="Hopper-v5", num_envs=2)],
+                         ids=["hopper", "walker", "hopper_x2"])
+def test_same_seed_same_rollout(cfg):
+    a, b, c = make_env(cfg, seed=3), make_env(cfg, seed=3), make_env(cfg, seed=4)
+    ta, tb, tc = _rollout(a, 40), _rollout(b, 40), _rollout(c, 40)
+    for key in (("next", "observation"), ("next", "reward"), "action", ("next", "done")):
+        assert torch.equal(ta[key], tb[key]), key
+    assert not torch.equal(ta["next", "observation"], tc["next", "observation"])
+    torch.testing.assert_close(get_obs_norm(a).state_dict(), get_obs_norm(b).state_dict())
+    for env in (a, b, c):
+        env.close()
+
+
+def test_normaliser_freezes_in_eval_and_state_dict_round_trips():
+    env = make_env(HOPPER, seed=0)
+    norm = get_obs_norm(env)
+    assert norm.training
+    _rollout(env, 50)
+    trained = {k: v.clone() for k, v in norm.state_dict().items()}
+    assert set(trained) == {"stats.mean", "stats.var", "stats.count"}
+    assert trained["stats.count"] > 50
+
+    env.eval()
+    td = _rollout(env, 20)
+    for k, v in norm.state_dict().items():
+        assert torch.equal(v, trained[k]), k
+    assert td["next", "observation"].abs().max() <= 10.0
+
+    env.train()
+    _rollout(env, 5)
+    assert norm.stats.count > trained["stats.count"]
+
+    fresh = RunningObservationNorm((11,))
+    fresh.load_state_dict(trained)
+    for k, v in fresh.state_dict().items():
+        assert torch.equal(v, trained[k]), k
+    # also through the env's own state_dict
+    other = make_env(HOPPER, seed=1)
+    other.load_state_dict(env.state_dict())
+    torch.testing.assert_close(get_obs_norm(other).state_dict(), norm.state_dict())
+    env.close()
+    other.close()
+
+
+def test_apply_transform_on_a_batch_without_update():
+    norm = RunningObservationNorm((3,))
+    norm.train()
+    norm.stats.update(torch.tensor([[1.0, 2.0, 3.0], [3.0, 6.0, 9.0]]))
+    count = norm.stats.count.clone()
+    batch = TensorDict(observation=torch.tensor([[2.0, 4.0, 6.0]] * 4 + [[1e6, 0.0, 0.0]]), batch_size=[5])
+    out = norm(batch)["observation"]
+    assert out.shape == (5, 3)
+    assert out[:4].abs().max() < 1e-3
+    assert out[4, 0] == 10.0  # clipped
+    assert torch.equal(norm.stats.count, count)  # forward never updates
+    raw = torch.randn(7, 2, 3)
+    torch.testing.assert_close(norm._apply_transform(raw), ((raw - norm.stats.mean) / norm.stats.std).clamp(-10, 10))
+
+
+def test_normalised_observation_uses_stats():
+    env = make_env(HOPPER, seed=0)
+    env.eval()
+    norm = get_obs_norm(env)
+    norm.stats.mean.fill_(1.0)
+    norm.stats.var.fill_(4.0)
+    raw_env = make_env(EnvConfig(name="Hopper-v5", normalize_obs=False), seed=0)
+    assert get_obs_norm(raw_env) is None
+    normed, raw = _rollout(env, 10), _rollout(raw_env, 10)
+    torch.testing.assert_close(normed["next", "observation"], ((raw["next", "observation"] - 1.0) / 2.0).clamp(-10, 10))
+    env.close()
+    raw_env.close()
+
+
+def test_make_eval_env_uses_given_statistics():
+    train_env = make_env(EnvConfig(name="Hopper-v5", num_envs=2), seed=0)
+    _rollout(train_env, 40)
+    state = {k: v.clone() for k, v in get_obs_norm(train_env).state_dict().items()}
+
+    eval_env = make_eval_env(EnvConfig(name="Hopper-v5", num_envs=2), seed=100, obs_norm_state_dict=state)
+    assert eval_env.batch_size == torch.Size([])
+    eval_norm = get_obs_norm(eval_env)
+    assert not eval_norm.training
+    for k, v in eval_norm.state_dict().items():
+        assert torch.equal(v, state[k]), k
+    td = _rollout(eval_env, 30)
+    for k, v in eval_norm.state_dict().items():  # frozen while evaluating
+        assert torch.equal(v, state[k]), k
+    # the eval env's observations are the raw ones normalised by the given statistics
+    raw_env = make_env(EnvConfig(name="Hopper-v5", normalize_obs=False), seed=100)
+    raw = _rollout(raw_env, 30)
+    expected = ((raw["next", "observation"] - state["stats.mean"]) / state["stats.var"].sqrt()).clamp(-10, 10)
+    torch.testing.assert_close(td["next", "observation"], expected)
+    # training the train env further does not touch the eval env
+    _rollout(train_env, 5)
+    assert torch.equal(eval_norm.stats.count, state["stats.count"])
+
+    with pytest.raises(ValueError):
+        make_eval_env(EnvConfig(name="Hopper-v5", normalize_obs=False), seed=0, obs_norm_state_dict=state)
+    for env in (train_env, eval_env, raw_env):
+        env.close()
