@@ -1,0 +1,4 @@
+"""TorchRL environment transforms of curiosity_rl."""
+from curiosity_rl.transforms.novelty import NoveltyRewardTransform
+
+__all__ = ["NoveltyRewardTransform"]
