@@ -7,11 +7,12 @@ single float32 vector under ``"observation"``, optionally normalised by
 :class:`~torchrl.envs.RewardSum`). The transform stack is::
 
     [dm-control only: Unsqueeze/Flatten of non-1-D entries, CatTensors(sorted keys)]
-    DoubleToFloat -> [RunningObservationNorm] -> StepCounter -> RewardSum
+    DoubleToFloat -> ClipActionToSpec -> [RunningObservationNorm] -> StepCounter -> RewardSum
 
 Batched envs (``num_envs > 1``) are a :class:`~torchrl.envs.SerialEnv` of single envs
 with the transforms on the *outer* env, so the normaliser's statistics are shared by all
-copies. Action specs are left bounded as the task declares (the policy clips).
+copies. Action specs are left bounded as the task declares; :class:`~curiosity_rl.transforms.action_clip.ClipActionToSpec`
+clips only the action sent to the simulator.
 
 Examples:
     >>> from curiosity_rl.training.config import EnvConfig
@@ -54,6 +55,7 @@ from torchrl.envs import (
 )
 
 from curiosity_rl.modules.running_stats import RunningMeanStd
+from curiosity_rl.transforms.action_clip import ClipActionToSpec
 
 __all__ = [
     "RunningObservationNorm",
@@ -266,6 +268,9 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True) -> TransformedEnv:
     if backend == "dmc":
         transforms += _dmc_flatten_transforms(base)
     transforms.append(DoubleToFloat())
+    # the policy samples unbounded Gaussian actions; only the copy sent to the simulator
+    # is clipped to the action bounds, the batch keeps the sampled action
+    transforms.append(ClipActionToSpec())
     env = TransformedEnv(base, Compose(*transforms))
     if normalize_obs:
         obs_spec = env.observation_spec[OBS_KEY]

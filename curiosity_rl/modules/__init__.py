@@ -1,5 +1,14 @@
 """Networks: the Gaussian policy, the value network, running statistics, novelty models."""
 from curiosity_rl.modules.actor_critic import GaussianPolicyNet, make_gaussian_actor, make_value_network
+from curiosity_rl.modules.novelty import AutoencoderNovelty, NoveltyModel, RNDNovelty
 from curiosity_rl.modules.running_stats import RunningMeanStd
 
-__all__ = ["GaussianPolicyNet", "make_gaussian_actor", "make_value_network", "RunningMeanStd"]
+__all__ = [
+    "GaussianPolicyNet",
+    "make_gaussian_actor",
+    "make_value_network",
+    "RunningMeanStd",
+    "NoveltyModel",
+    "AutoencoderNovelty",
+    "RNDNovelty",
+]

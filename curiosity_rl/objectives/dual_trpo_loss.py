@@ -340,6 +340,13 @@ class DualTRPOLoss(LossModule):
             out.set(f"target_{name}", target.get(name))
         return out
 
+    def loss_critic(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Both critics' value losses (Algorithm 4 lines 12 and 16, "as in TRPO"):
+        returns (behaviour + target, detached behaviour, detached target)."""
+        behavior, _ = self.behavior_loss.loss_critic(tensordict)
+        target, _ = self.target_loss.loss_critic(tensordict)
+        return behavior + target, behavior.detach(), target.detach()
+
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         """Both losses on a (mini)batch: ``loss_objective`` = -L_μ - L_π (each
         differentiable w.r.t. its own actor only), ``loss_critic`` = behaviour's + target's

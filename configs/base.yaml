@@ -1,0 +1,37 @@
+# Shared base of every config: the report's baseline, OpenAI Baselines' trpo_mpi defaults
+# (max_kl 0.01, cg_iters 10, cg_damping 0.1, gamma 0.99, lambda 0.98, 1024 frames per batch,
+# 5 value epochs at lr 1e-3 with minibatches of 64, observation normalisation).
+# Files for one (algorithm, task) say only what differs: `base: base.yaml` plus a few keys.
+algorithm: trpo
+seed: 0
+torch_threads: 1
+env:
+  backend: gym
+  name: Hopper-v5
+  num_envs: 1
+  normalize_obs: true
+collector:
+  total_frames: 1000000
+  frames_per_batch: 1024
+model:
+  hidden_sizes: [64, 64]
+  activation: tanh
+  init_log_std: 0.0
+trpo:
+  max_kl: 0.01
+  cg_iters: 10
+  cg_damping: 0.1
+  backtrack_coef: 0.8
+  max_backtracks: 10
+  normalize_advantage: true
+value:
+  gamma: 0.99
+  lmbda: 0.98
+  lr: 1.0e-3
+  epochs: 5
+  minibatch_size: 64
+eval:
+  episodes: 5
+  every_frames: 50000
+checkpoint:
+  every_iterations: 10

@@ -1,0 +1,3 @@
+base: base.yaml
+env:
+  name: Walker2d-v5

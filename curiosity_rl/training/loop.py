@@ -1,0 +1,175 @@
+"""The training loop: collect -> learn -> log -> evaluate -> checkpoint, in one function.
+
+Run directory (``cfg.output_dir``):
+
+* ``config.yaml``          the fully resolved config;
+* ``metrics.csv``          one row per iteration (:func:`curiosity_rl.training.agent.metric_columns`);
+* ``checkpoints/last.pt``  written atomically every ``checkpoint.every_iterations`` and at the end;
+* ``summary.json``         at the end: algorithm, env, seed, frames, wall time, fps, final
+  deterministic evaluation on extrinsic reward.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+from torchrl.collectors import Collector
+from tqdm import tqdm
+
+import curiosity_rl
+from curiosity_rl.envs import get_obs_norm, make_env, make_eval_env
+from curiosity_rl.training.agent import Agent, build_agent, metric_columns
+from curiosity_rl.training.checkpoint import load_checkpoint, rng_state, save_checkpoint, set_rng_state
+from curiosity_rl.training.config import Config, config_to_dict, save_config
+from curiosity_rl.training.evaluation import evaluate
+from curiosity_rl.training.metrics import MetricsWriter
+
+__all__ = ["train", "TrainResult", "RunExistsError", "CHECKPOINT"]
+
+CHECKPOINT = Path("checkpoints") / "last.pt"
+_EVAL_SEED_OFFSET = 1_000_003  # evaluation episodes never share the training env's seeds
+
+
+class RunExistsError(Exception):
+    """``output_dir`` already holds a run and ``resume`` was not asked for."""
+
+
+@dataclass
+class TrainResult:
+    policy: torch.nn.Module  # the evaluated policy (Dual TRPO: the target policy)
+    agent: Agent
+    summary: dict
+    run_dir: Path
+
+
+def _finished_episode_return(batch) -> tuple[float, int]:
+    done = batch.get(("next", "done")).squeeze(-1)
+    if not done.any():
+        return float("nan"), 0
+    returns = batch.get(("next", "episode_reward")).squeeze(-1)[done]
+    return float(returns.mean()), int(done.sum())
+
+
+def train(cfg: Config, resume: bool = False) -> TrainResult:
+    """Train ``cfg.algorithm`` on ``cfg.env`` until ``cfg.collector.total_frames``.
+
+    With ``resume=True``, restores networks, optimisers, observation-normalisation and
+    novelty statistics, frame count and RNG state from ``output_dir/checkpoints/last.pt``
+    and continues; a missing, corrupt or mismatched checkpoint raises
+    :class:`~curiosity_rl.training.checkpoint.CheckpointError`.
+    """
+    run_dir = Path(cfg.output_dir)
+    if not resume and (run_dir / CHECKPOINT).exists():
+        raise RunExistsError(f"output_dir {run_dir} already holds a run; resume it with --resume {run_dir}")
+    checkpoint = None
+    if resume:
+        checkpoint = load_checkpoint(run_dir / CHECKPOINT, algorithm=cfg.algorithm, env=cfg.env.name)
+
+    torch.set_num_threads(cfg.torch_threads)
+    torch.manual_seed(cfg.seed)
+    iteration = 0 if checkpoint is None else checkpoint["iteration"]
+    # a resumed run re-seeds its env deterministically from the iteration it restarts at
+    env = make_env(cfg.env, seed=cfg.seed + 7919 * iteration)
+    agent = build_agent(cfg, env)
+    obs_norm = get_obs_norm(env)
+    frames, wall_time, next_eval = 0, 0.0, cfg.eval.every_frames
+    last_eval: dict | None = None
+    if checkpoint is not None:
+        try:
+            agent.load_state_dict(checkpoint)
+            if obs_norm is not None:
+                obs_norm.load_state_dict(checkpoint["obs_norm"])
+        except (KeyError, RuntimeError, ValueError) as exc:
+            from curiosity_rl.training.checkpoint import CheckpointError
+
+            raise CheckpointError(f"checkpoint {run_dir / CHECKPOINT} does not fit this config: {exc}") from None
+        agent.iteration = iteration
+        frames, wall_time = checkpoint["frames"], checkpoint["wall_time_s"]
+        next_eval, last_eval = checkpoint["next_eval"], checkpoint["last_eval"]
+        set_rng_state(checkpoint["rng"])
+
+    run_dir.mkdir(parents=True, exist_ok=True)
+    save_config(cfg, run_dir / "config.yaml")
+    metrics = MetricsWriter(run_dir / "metrics.csv", metric_columns(cfg.algorithm),
+                            keep_rows=None if checkpoint is None else iteration)
+    eval_env = make_eval_env(cfg.env, seed=cfg.seed + _EVAL_SEED_OFFSET,
+                             obs_norm_state_dict=None if obs_norm is None else obs_norm.state_dict())
+
+    def run_evaluation() -> dict:
+        eval_norm = get_obs_norm(eval_env)
+        if eval_norm is not None:
+            eval_norm.load_state_dict(obs_norm.state_dict())  # frozen copy of the training statistics
+        return evaluate(agent.policy, eval_env, cfg.eval.episodes)
+
+    def write_checkpoint() -> None:
+        save_checkpoint(run_dir / CHECKPOINT, {
+            "algorithm": cfg.algorithm, "env": cfg.env.name, "config": config_to_dict(cfg),
+            "frames": frames, "iteration": iteration, "wall_time_s": wall_time,
+            "next_eval": next_eval, "last_eval": last_eval,
+            "obs_norm": None if obs_norm is None else obs_norm.state_dict(),
+            "policy": agent.policy.state_dict(), "rng": rng_state(), **agent.state_dict(),
+        })
+
+    frames_per_batch = cfg.collector.frames_per_batch
+    total_iterations = math.ceil(cfg.collector.total_frames / frames_per_batch)
+    remaining = total_iterations - iteration
+    progress = tqdm(total=total_iterations * frames_per_batch, initial=frames, unit="frames",
+                    disable=not cfg.logger.progress_bar, dynamic_ncols=True)
+    if remaining > 0:
+        collector = Collector(env, agent.collect_policy, frames_per_batch=frames_per_batch,
+                              total_frames=remaining * frames_per_batch, auto_register_policy_transforms=False)
+        tick = time.perf_counter()
+        for batch in collector:
+            # ---- learn (advantages -> trust-region step(s) -> critic epochs [-> sync])
+            row = agent.update(batch)
+            iteration += 1
+            frames += batch.numel()
+            now = time.perf_counter()
+            wall_time += now - tick
+            row.update(iteration=iteration, frames=frames, wall_time_s=round(wall_time, 3),
+                       fps=round(batch.numel() / (now - tick), 1))
+            row["train_return"], row["train_episodes"] = _finished_episode_return(batch)
+            # ---- evaluate (deterministic target policy, extrinsic reward)
+            if frames >= next_eval or iteration == total_iterations:
+                last_eval = run_evaluation()
+                row["eval_return"], row["eval_return_std"] = last_eval["mean"], last_eval["std"]
+                while next_eval <= frames:
+                    next_eval += cfg.eval.every_frames
+            metrics.write(row)
+            # ---- checkpoint
+            if iteration % cfg.checkpoint.every_iterations == 0 or iteration == total_iterations:
+                write_checkpoint()
+            progress.update(batch.numel())
+            progress.set_postfix(fps=row["fps"], ret=row["train_return"], refresh=False)
+            tick = time.perf_counter()
+        collector.shutdown()
+    progress.close()
+    if last_eval is None:  # resumed a finished run without its evaluation: evaluate now
+        last_eval = run_evaluation()
+
+    summary = {
+        "algorithm": cfg.algorithm,
+        "env": cfg.env.name,
+        "env_backend": cfg.env.backend,
+        "seed": cfg.seed,
+        "frames": frames,
+        "iterations": iteration,
+        "wall_time_s": round(wall_time, 3),
+        "fps": round(frames / wall_time, 1) if wall_time > 0 else None,
+        "final_eval_return_mean": last_eval["mean"],
+        "final_eval_return_std": last_eval["std"],
+        "final_eval_episodes": len(last_eval["returns"]),
+        "final_eval_returns": last_eval["returns"],
+        "curiosity_rl_version": curiosity_rl.__version__,
+    }
+    tmp = run_dir / "summary.json.tmp"
+    tmp.write_text(json.dumps(summary, indent=2) + "\n")
+    os.replace(tmp, run_dir / "summary.json")
+    env.close()
+    eval_env.close()
+    return TrainResult(agent.policy, agent, summary, run_dir)
