@@ -136,7 +136,7 @@ class NoveltyStage:
             loss = self.loss(batch)["loss_novelty"]
             loss.backward()
             self.optimizer.step()
-            losses.append(float(loss))
+            losses.append(loss.item())
         return sum(losses) / len(losses)
 
     def modules(self) -> dict[str, nn.Module]:
@@ -284,7 +284,7 @@ class Agent:
                 optimizer.step()
                 kls.append(float(out["kl_approx"]))
                 clips.append(float(out["clip_fraction"]))
-                value_losses.append(float(out["loss_critic"]))
+                value_losses.append(out["loss_critic"].item())
                 entropies.append(float(out["entropy"]))
         return {
             "kl": kls[-1],
