@@ -35,3 +35,20 @@ eval:
   every_frames: 50000
 checkpoint:
   every_iterations: 10
+# Novelty bonus (used by trpo_exp and dual_trpo only). beta = 0.1 keeps the bonus at a few
+# percent of the dense locomotion rewards (RND's raw error starts near 1-2 per step and
+# decays as the predictor learns; Hopper's extrinsic reward is ~1-3 per step). Not tuned.
+novelty:
+  model: rnd
+  beta: 0.1
+  normalization: none
+  hidden_sizes: [64, 64]
+  embedding_dim: 64
+  lr: 1.0e-4
+  update_every: 1
+  update_epochs: 1
+  update_fraction: 0.25
+# Dual TRPO: the report syncs "every few iterations" without a number; 10 is our choice.
+dual:
+  sync_every: 10
+  target_value_estimator: gae

@@ -1,0 +1,3 @@
+base: dual_base.yaml
+env:
+  name: Hopper-v5

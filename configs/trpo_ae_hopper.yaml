@@ -1,0 +1,3 @@
+base: exp_ae.yaml
+env:
+  name: Hopper-v5

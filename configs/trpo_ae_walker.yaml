@@ -1,0 +1,3 @@
+base: exp_ae.yaml
+env:
+  name: Walker2d-v5

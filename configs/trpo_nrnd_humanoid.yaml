@@ -1,0 +1,3 @@
+base: exp_nrnd.yaml
+env:
+  name: Humanoid-v5

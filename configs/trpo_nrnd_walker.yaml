@@ -1,0 +1,3 @@
+base: exp_nrnd.yaml
+env:
+  name: Walker2d-v5

@@ -1,0 +1,3 @@
+base: exp_rnd.yaml
+env:
+  name: HalfCheetah-v5

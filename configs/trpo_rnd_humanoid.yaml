@@ -1,0 +1,3 @@
+base: exp_rnd.yaml
+env:
+  name: Humanoid-v5

@@ -1,0 +1,33 @@
+"""Every shipped config loads, validates, and says what its name promises."""
+from pathlib import Path
+
+import pytest
+
+from curiosity_rl.training.config import load_config
+
+CONFIGS = sorted((Path(__file__).resolve().parents[1] / "configs").glob("*.yaml"))
+TASKS = {"hopper": "Hopper-v5", "walker": "Walker2d-v5", "halfcheetah": "HalfCheetah-v5", "humanoid": "Humanoid-v5"}
+
+
+@pytest.mark.parametrize("path", CONFIGS, ids=lambda p: p.stem)
+def test_config_loads_and_matches_its_name(path):
+    cfg = load_config(str(path), [])
+    parts = path.stem.split("_")
+    if parts[-1] in TASKS and "dmc" not in parts:
+        assert cfg.env.name == TASKS[parts[-1]]
+    if "dmc" in parts:
+        assert cfg.env.backend == "dmc" and cfg.env.name == "walker-walk"
+    if parts[0] == "dual":
+        assert cfg.algorithm == "dual_trpo" and cfg.novelty.model == "rnd"
+    if parts[0] == "trpo" and len(parts) == 3 and "dmc" not in parts:
+        variant = parts[1]
+        assert cfg.algorithm == "trpo_exp"
+        assert cfg.novelty.model == ("ae" if variant == "ae" else "rnd")
+        assert cfg.novelty.normalization == ("reward_std" if variant == "nrnd" else "none")
+
+
+def test_the_report_grid_is_complete():
+    names = {p.stem for p in CONFIGS}
+    for task in TASKS:
+        assert {f"trpo_{task}", f"dual_{task}", f"trpo_ae_{task}", f"trpo_rnd_{task}", f"trpo_nrnd_{task}"} <= names
+    assert {"trpo_dmc_walker", "dual_dmc_walker", "ppo_hopper", "base"} <= names
