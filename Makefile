@@ -20,6 +20,6 @@ train: install
 	$(BIN)/python scripts/train.py --config $(CONFIG) $(ARGS)
 
 test: install
-	$(BIN)/python -m pytest -q tests $(ARGS)
+	$(BIN)/python -m pytest -q --doctest-modules curiosity_rl tests $(ARGS)
 
 .PHONY: install train test

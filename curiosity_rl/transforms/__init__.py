@@ -1,4 +1,5 @@
 """TorchRL environment transforms of curiosity_rl."""
+from curiosity_rl.transforms.action_clip import ClipActionToSpec
 from curiosity_rl.transforms.novelty import NoveltyRewardTransform
 
-__all__ = ["NoveltyRewardTransform"]
+__all__ = ["NoveltyRewardTransform", "ClipActionToSpec"]
