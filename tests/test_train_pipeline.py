@@ -54,9 +54,11 @@ def check_run_dir(run_dir, algorithm, env_name, iterations, frames_per_batch=256
     "env_args, env_name",
     [(["env.name=Hopper-v5"], "Hopper-v5"), (["env.backend=dmc", "env.name=walker-walk"], "walker-walk")],
 )
-@pytest.mark.parametrize("algorithm", ["trpo", "trpo_exp", "dual_trpo"])
-def test_two_iterations_write_every_output(tmp_path, env_args, env_name, algorithm):
-    cfg = load_config(None, TINY + env_args + [f"algorithm={algorithm}", f"output_dir={tmp_path / 'run'}"])
+@pytest.mark.parametrize("algorithm, novelty", [("trpo", "rnd"), ("trpo_exp", "rnd"), ("trpo_exp", "ae"),
+                                               ("dual_trpo", "rnd")])
+def test_two_iterations_write_every_output(tmp_path, env_args, env_name, algorithm, novelty):
+    cfg = load_config(None, TINY + env_args + [f"algorithm={algorithm}", f"novelty.model={novelty}",
+                                               f"output_dir={tmp_path / 'run'}"])
     result = train(cfg)
     rows, summary = check_run_dir(tmp_path / "run", algorithm, env_name, iterations=2)
     if algorithm != "trpo":

@@ -1,0 +1,60 @@
+#!/usr/bin/env python
+"""Tables from benchmarks/results/learning/<tag>/*.json, in markdown.
+
+    python benchmarks/summarize.py 1M          # per task x algorithm: seeds, median, mean ± std
+    python benchmarks/summarize.py 1M --fps    # also the training frames/s
+
+Every figure in BENCHMARKS.md that comes from a learning run is printed by this script from
+the stored JSON (one file per run), so it can be traced to the run that produced it.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+from collections import defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+LABELS = {"trpo": "TRPO", "trpo_ae": "TRPO-EXP AE", "trpo_rnd": "TRPO-EXP RND", "trpo_nrnd": "TRPO-EXP NRND",
+          "dual": "Dual TRPO (RND)", "ppo": "PPO"}
+
+
+def split(config: str) -> tuple[str, str]:
+    algo, _, task = config.rpartition("_")
+    return algo, task
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("tag")
+    parser.add_argument("--fps", action="store_true")
+    args = parser.parse_args()
+    runs = defaultdict(list)
+    for path in sorted((ROOT / "benchmarks" / "results" / "learning" / args.tag).glob("*.json")):
+        record = json.loads(path.read_text())
+        runs[split(record["config"])].append(record)
+    tasks = sorted({t for _, t in runs})
+    algos = [a for a in LABELS if any((a, t) in runs for t in tasks)]
+    header = "| task | " + " | ".join(LABELS[a] for a in algos) + " |"
+    print(header)
+    print("|" + " --- |" * (len(algos) + 1))
+    for task in tasks:
+        cells = []
+        for algo in algos:
+            records = runs.get((algo, task), [])
+            if not records:
+                cells.append("—")
+                continue
+            returns = [r["summary"]["final_eval_return_mean"] for r in records]
+            seeds = ",".join(str(r["summary"]["seed"]) for r in records)
+            spread = f" ± {statistics.pstdev(returns):.0f}" if len(returns) > 1 else ""
+            cell = f"{statistics.median(returns):.0f} (mean {statistics.mean(returns):.0f}{spread}; seeds {seeds})"
+            if args.fps:
+                cell += f", {statistics.median(r['summary']['fps'] for r in records):.0f} f/s"
+            cells.append(cell)
+        print(f"| {task} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main()
