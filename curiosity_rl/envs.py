@@ -9,10 +9,28 @@ single float32 vector under ``"observation"``, optionally normalised by
     [dm-control only: Unsqueeze/Flatten of non-1-D entries, CatTensors(sorted keys)]
     DoubleToFloat -> ClipActionToSpec -> [RunningObservationNorm] -> StepCounter -> RewardSum
 
-Batched envs (``num_envs > 1``) are a :class:`~torchrl.envs.SerialEnv` of single envs
-with the transforms on the *outer* env, so the normaliser's statistics are shared by all
-copies. Action specs are left bounded as the task declares; :class:`~curiosity_rl.transforms.action_clip.ClipActionToSpec`
-clips only the action sent to the simulator.
+Batched envs (``num_envs > 1``) carry the transforms on the *outer* env, so the
+normaliser's statistics are shared by all copies. How the copies are stepped is chosen by
+``env.vectorization``:
+
+* ``"gym_sync"`` (the ``"auto"`` choice for gymnasium): one in-process
+  :class:`gymnasium.vector.SyncVectorEnv` wrapped by TorchRL's
+  :class:`~torchrl.envs.GymWrapper`. Its auto-reset is *disabled*
+  (``AutoresetMode.DISABLED``, the mode TorchRL's wrapper prefers): the collector resets
+  the finished copies itself through ``reset_mask``, exactly as it does for a
+  :class:`~torchrl.envs.SerialEnv`, so ``("next", "observation")`` is always the true
+  last observation and no ``final_obs`` info has to be read and swapped at every step.
+  One TensorDict per batched step instead of one per copy: collecting Hopper-v5 with
+  our actor and 8 copies ran at ~3,600 frames/s against ~2,500 for a ``SerialEnv``.
+* ``"serial"`` (the ``"auto"`` choice for dm-control): a :class:`~torchrl.envs.SerialEnv`
+  of single envs.
+
+Both seed copy ``i`` with the ``i``-th seed of TorchRL's seed chain, so for the same
+seed and actions the two modes produce the same rollouts.
+
+Action specs are left bounded as the task declares;
+:class:`~curiosity_rl.transforms.action_clip.ClipActionToSpec` clips only the action
+sent to the simulator.
 
 Examples:
     >>> from curiosity_rl.training.config import EnvConfig
@@ -37,6 +55,7 @@ from typing import Any
 
 import torch
 from tensordict import TensorDictBase
+from torchrl._utils import seed_generator
 from torchrl.data import Composite, Unbounded
 from torchrl.envs import (
     CatTensors,
@@ -46,6 +65,7 @@ from torchrl.envs import (
     EnvBase,
     FlattenObservation,
     GymEnv,
+    GymWrapper,
     RewardSum,
     SerialEnv,
     StepCounter,
@@ -66,6 +86,35 @@ __all__ = [
 ]
 
 OBS_KEY = "observation"
+
+
+def _merge_moments(stats: RunningMeanStd, x: torch.Tensor) -> None:
+    """``stats.update(x)`` in place with fewer tensor ops (it runs once per env step).
+
+    The same parallel (Chan et al.) merge as
+    :meth:`~curiosity_rl.modules.running_stats.RunningMeanStd.update`, with the count
+    ratios computed as Python floats; results agree to float32 rounding. About 15-20 us
+    instead of ~50 us per call for an 11-dim observation.
+    """
+    mean, var, count = stats.mean, stats.var, stats.count
+    x = x.detach().to(mean.dtype).reshape(-1, *mean.shape)
+    n = x.shape[0]
+    if n == 0:
+        return
+    with torch.no_grad():
+        c = float(count)
+        total = c + n
+        if n == 1:
+            delta = x[0] - mean
+            var.mul_(c / total).addcmul_(delta, delta, value=c / (total * total))
+            mean.add_(delta, alpha=1.0 / total)
+        else:
+            batch_var, batch_mean = torch.var_mean(x, 0, correction=0)
+            delta = batch_mean - mean
+            var.mul_(c / total).add_(batch_var, alpha=n / total)
+            var.addcmul_(delta, delta, value=c * n / (total * total))
+            mean.add_(delta, alpha=n / total)
+        count.fill_(total)
 
 
 class RunningObservationNorm(Transform):
@@ -114,7 +163,9 @@ class RunningObservationNorm(Transform):
 
     # -- pure normalisation (works on any batch) --------------------------------------
     def _apply_transform(self, obs: torch.Tensor) -> torch.Tensor:
-        return self.stats.normalize(obs, clip=self.clip).to(obs.dtype)
+        stats = self.stats
+        out = obs.sub(stats.mean).div_(stats.var.clamp_min(1e-8).sqrt_()).clamp_(-self.clip, self.clip)
+        return out if out.dtype == obs.dtype else out.to(obs.dtype)
 
     # -- env hooks: update (if training), then normalise ---------------------------
     def _update(self, obs: torch.Tensor, mask: torch.Tensor | None = None) -> None:
@@ -129,8 +180,9 @@ class RunningObservationNorm(Transform):
         # ``self.training`` (this object's flag) is authoritative: TorchRL's spec machinery
         # makes shallow clones of transforms (``Transform.clone`` shares sub-modules) and
         # puts them in eval mode, which flips the shared ``stats`` module's own flag.
-        self.stats.train(True)
-        self.stats.update(obs)
+        if not self.stats.training:
+            self.stats.train(True)
+        _merge_moments(self.stats, obs)
 
     def _normalise_td(self, next_tensordict: TensorDictBase, mask: torch.Tensor | None) -> TensorDictBase:
         for in_key, out_key in zip(self.in_keys, self.out_keys, strict=True):
@@ -203,6 +255,66 @@ def _make_base_env(backend: str, name: str, max_episode_steps: int | None) -> En
     raise ValueError(f"unknown env backend {backend!r} (expected 'gym' or 'dmc')")
 
 
+VECTORIZATION_MODES = ("auto", "serial", "gym_sync")
+
+
+def _resolve_vectorization(backend: str, vectorization: str | None) -> str:
+    """``"serial"`` or ``"gym_sync"`` for ``(backend, env.vectorization)``."""
+    mode = "auto" if vectorization is None else str(vectorization)
+    if mode not in VECTORIZATION_MODES:
+        raise ValueError(f"unknown env vectorization {mode!r} (expected one of {', '.join(VECTORIZATION_MODES)})")
+    if mode == "auto":
+        return "gym_sync" if backend == "gym" else "serial"
+    if mode == "gym_sync" and backend != "gym":
+        raise ValueError(f"env vectorization 'gym_sync' needs the gym backend, got backend {backend!r}")
+    return mode
+
+
+class _SyncVectorGymWrapper(GymWrapper):
+    """:class:`~torchrl.envs.GymWrapper` of a gymnasium ``SyncVectorEnv`` seeded like a ``SerialEnv``.
+
+    ``set_seed(s)`` seeds copy ``i`` with the ``i``-th element of TorchRL's seed chain
+    ``s, g(s), g(g(s)), ...`` (what :class:`~torchrl.envs.SerialEnv` of single
+    :class:`~torchrl.envs.GymEnv` does) instead of gymnasium's ``s, s+1, ...``, so that
+    runs with neighbouring seeds do not share copies and the two modes are interchangeable.
+    """
+
+    def _set_seed(self, seed: int | None) -> None:
+        if seed is None:
+            return
+        seeds, s = [], int(seed)
+        for _ in range(int(self.batch_size[0])):
+            seeds.append(s)
+            s = seed_generator(s)
+        self._env.reset(seed=seeds)
+
+    def set_seed(self, seed: int | None = None, static_seed: bool = False) -> int | None:
+        self._set_seed(seed)
+        if seed is None or static_seed:
+            return seed
+        for _ in range(int(self.batch_size[0])):
+            seed = seed_generator(seed)
+        return seed  # the next seed of the chain, as SerialEnv.set_seed returns
+
+
+def _make_gym_sync_env(name: str, num_envs: int, max_episode_steps: int | None) -> EnvBase:
+    """``num_envs`` copies of gymnasium ``name`` in one in-process ``SyncVectorEnv``.
+
+    Each copy is ``gymnasium.make(name[, max_episode_steps=...])``, the same env that
+    :class:`~torchrl.envs.GymEnv` builds. Auto-reset is disabled: TorchRL resets finished
+    copies (``_reset`` mask -> ``reset(options={"reset_mask": ...})``), and a copy stepped
+    after its end without a reset makes gymnasium raise instead of silently continuing.
+    """
+    import gymnasium
+
+    kwargs = {} if max_episode_steps is None else {"max_episode_steps": int(max_episode_steps)}
+    make_one = functools.partial(gymnasium.make, name, **kwargs)
+    vec = gymnasium.vector.SyncVectorEnv(
+        [make_one] * num_envs, autoreset_mode=gymnasium.vector.AutoresetMode.DISABLED
+    )
+    return _SyncVectorGymWrapper(vec)
+
+
 def _dmc_flatten_transforms(base: EnvBase) -> list[Transform]:
     """Make every dm-control observation entry 1-D, then concatenate them (sorted keys)."""
     batch_ndim = len(base.batch_size)
@@ -227,9 +339,10 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True) -> TransformedEnv:
     Args:
         env_cfg: an :class:`~curiosity_rl.training.config.EnvConfig` (or any object /
             mapping with ``backend``, ``name``, ``num_envs``, ``normalize_obs``,
-            ``max_episode_steps``).
+            ``max_episode_steps`` and optionally ``vectorization``: ``"auto"`` (default),
+            ``"serial"`` or ``"gym_sync"``; see the module docstring).
         seed: seed of the env (``env.set_seed(seed)``; copy ``i`` of a batched env gets
-            the ``i``-th seed of TorchRL's seed chain). Rollouts are reproducible for a
+            the ``i``-th seed of TorchRL's seed chain, in both vectorization modes). Rollouts are reproducible for a
             given seed (and torch RNG state of the policy) on one machine.
         train: when ``False`` the observation normaliser is created in eval mode (frozen).
 
@@ -251,9 +364,17 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True) -> TransformedEnv:
     if num_envs < 1:
         raise ValueError(f"num_envs must be >= 1, got {num_envs}")
 
+    mode = _resolve_vectorization(backend, _get(env_cfg, "vectorization", "auto"))
+
     factory = functools.partial(_make_base_env, backend, name, max_steps)
     if num_envs == 1:
         base = factory()
+    elif mode == "gym_sync":
+        # Measured on this machine (1 core of real parallelism), Hopper-v5 random actions:
+        # gymnasium sync vector env in GymWrapper, 8 copies: 3,387 frames/s with SAME_STEP
+        # auto-reset, ~4,500 with auto-reset disabled; SerialEnv(8) 1,204; GymEnv(num_envs=8)
+        # (subprocesses) 2,343; raw gymnasium single env ~7,900 steps/s.
+        base = _make_gym_sync_env(name, num_envs, max_steps)
     else:
         # SerialEnv rather than GymEnv(name, num_envs=n): GymEnv's vectorised form is a
         # gymnasium AsyncVectorEnv (spawned worker processes, ~3 s start-up per env, and a
@@ -319,7 +440,8 @@ def make_eval_env(
     if dataclasses.is_dataclass(env_cfg) and not isinstance(env_cfg, type):
         env_cfg = dataclasses.replace(env_cfg, num_envs=1)
     else:
-        env_cfg = {f: _get(env_cfg, f) for f in ("backend", "name", "normalize_obs", "max_episode_steps")}
+        env_cfg = {f: _get(env_cfg, f) for f in ("backend", "name", "normalize_obs", "max_episode_steps",
+                                                 "vectorization")}
         env_cfg["num_envs"] = 1
     env = make_env(env_cfg, seed, train=False)
     norm = get_obs_norm(env)

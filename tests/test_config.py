@@ -369,3 +369,11 @@ def test_resume_errors(tmp_path):
         parse_args(["--resume", str(tmp_path / "nope")])
     with pytest.raises(ConfigError, match="config.yaml"):
         parse_args(["--resume", str(tmp_path)])
+
+
+def test_env_vectorization_key():
+    assert load_config(None, []).env.vectorization == "auto"
+    assert load_config(None, ["env.vectorization=gym_sync"]).env.vectorization == "gym_sync"
+    assert load_config(None, ["env.vectorization=serial"]).env.vectorization == "serial"
+    msg = _error(None, ["env.vectorization=subproc"])
+    assert msg.startswith("env.vectorization: 'subproc' is not one of 'auto', 'serial', 'gym_sync'"), msg

@@ -8,7 +8,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import pytest
 import torch
 from tensordict import TensorDict
-from torchrl.envs import SerialEnv
+from torchrl.collectors import Collector
+from torchrl.envs import GymWrapper, SerialEnv
 from torchrl.envs.utils import check_env_specs
 
 from curiosity_rl.envs import (
@@ -54,9 +55,10 @@ def test_build_specs_and_keys(cfg, obs_dim, act_dim):
     env.close()
 
 
-def test_batched_env_shares_stats():
-    env = make_env(EnvConfig(name="Hopper-v5", num_envs=2), seed=0)
-    assert isinstance(env.base_env, SerialEnv)
+@pytest.mark.parametrize("vectorization, base_cls", [("serial", SerialEnv), ("gym_sync", GymWrapper)])
+def test_batched_env_shares_stats(vectorization, base_cls):
+    env = make_env(EnvConfig(name="Hopper-v5", num_envs=2, vectorization=vectorization), seed=0)
+    assert isinstance(env.base_env, base_cls)
     assert env.batch_size == torch.Size([2])
     check_env_specs(env)
     norm = get_obs_norm(env)
@@ -88,8 +90,9 @@ def test_gym_max_episode_steps_above_default_limit_is_counted():
     env.close()
 
 
-@pytest.mark.parametrize("cfg", [HOPPER, WALKER, EnvConfig(name="Hopper-v5", num_envs=2)],
-                         ids=["hopper", "walker", "hopper_x2"])
+@pytest.mark.parametrize("cfg", [HOPPER, WALKER, EnvConfig(name="Hopper-v5", num_envs=2),
+                                 EnvConfig(name="Hopper-v5", num_envs=2, vectorization="serial")],
+                         ids=["hopper", "walker", "hopper_x2_gym_sync", "hopper_x2_serial"])
 def test_same_seed_same_rollout(cfg):
     a, b, c = make_env(cfg, seed=3), make_env(cfg, seed=3), make_env(cfg, seed=4)
     ta, tb, tc = _rollout(a, 40), _rollout(b, 40), _rollout(c, 40)
@@ -188,3 +191,100 @@ def test_make_eval_env_uses_given_statistics():
         make_eval_env(EnvConfig(name="Hopper-v5", normalize_obs=False), seed=0, obs_norm_state_dict=state)
     for env in (train_env, eval_env, raw_env):
         env.close()
+
+
+# --------------------------------------------------------------------------- gym_sync mode
+def test_vectorization_choice():
+    assert isinstance(make_env(EnvConfig(name="Hopper-v5", num_envs=2), seed=0).base_env, GymWrapper)
+    assert isinstance(make_env(EnvConfig(name="Hopper-v5", num_envs=2, vectorization="serial"), seed=0).base_env,
+                      SerialEnv)
+    dmc = make_env(EnvConfig(backend="dmc", name="walker-walk", num_envs=2), seed=0)  # auto -> serial
+    assert isinstance(dmc.base_env, SerialEnv)
+    # a single copy is never vectorised (batch size [])
+    assert make_env(EnvConfig(name="Hopper-v5", vectorization="gym_sync"), seed=0).batch_size == torch.Size([])
+    with pytest.raises(ValueError, match="gym backend"):
+        make_env(EnvConfig(backend="dmc", name="walker-walk", num_envs=2, vectorization="gym_sync"), seed=0)
+    with pytest.raises(ValueError, match="vectorization"):
+        make_env({"backend": "gym", "name": "Hopper-v5", "num_envs": 2, "vectorization": "async"}, seed=0)
+
+
+def test_gym_sync_specs():
+    env = make_env(EnvConfig(name="Hopper-v5", num_envs=4, vectorization="gym_sync"), seed=0)
+    check_env_specs(env)
+    assert env.batch_size == torch.Size([4]) and env_spec_dims(env) == (11, 3)
+    assert set(env.observation_spec.keys()) == {"observation", "step_count", "episode_reward"}
+    env.close()
+
+
+def test_gym_sync_equals_serial_over_episode_boundaries():
+    """Same seed + same actions -> bit-identical rollouts (copies seeded by the same chain)."""
+    cfg = dict(name="Hopper-v5", num_envs=3, max_episode_steps=15)
+    a = make_env(EnvConfig(vectorization="gym_sync", **cfg), seed=5)
+    b = make_env(EnvConfig(vectorization="serial", **cfg), seed=5)
+    ta, tb = _rollout(a, 120), _rollout(b, 120)
+    assert ta["next", "done"].sum() >= 6  # several ends (terminations and truncations at 15)
+    assert ta["next", "truncated"].any()
+    for key in tb.keys(True, True):
+        assert torch.equal(ta[key], tb[key]), key
+    torch.testing.assert_close(get_obs_norm(a).state_dict(), get_obs_norm(b).state_dict())
+    a.close()
+    b.close()
+
+
+def test_gym_sync_collector_auto_reset():
+    """Ends of episodes inside a collector batch: done set on the last step, then a fresh start."""
+    n, steps = 4, 100
+    env = make_env(EnvConfig(name="Hopper-v5", num_envs=n, vectorization="gym_sync", normalize_obs=False,
+                             max_episode_steps=25), seed=0)
+    torch.manual_seed(0)
+    collector = Collector(env, None, frames_per_batch=n * steps, total_frames=n * steps)
+    batch = next(iter(collector))
+    collector.shutdown()
+    assert batch.shape == (n, steps)
+    done = batch["next", "done"][..., 0]
+    terminated, truncated = batch["next", "terminated"][..., 0], batch["next", "truncated"][..., 0]
+    assert torch.equal(done, terminated | truncated)
+    assert terminated.any() and truncated.any()
+    obs, next_obs = batch["observation"], batch["next", "observation"]
+    count, ret, rew = batch["next", "step_count"][..., 0], batch["next", "episode_reward"][..., 0], batch["next", "reward"][..., 0]
+    for i in range(n):
+        start = 0
+        for t in range(steps):
+            # the episode's running step count and return, reset per copy
+            assert count[i, t] == t - start + 1
+            torch.testing.assert_close(ret[i, t], rew[i, start:t + 1].sum(), rtol=1e-5, atol=1e-4)
+            if t + 1 == steps:
+                break
+            if done[i, t]:
+                # the stored next observation is the true last one, not the reset one:
+                # Hopper terminates when unhealthy (height <= 0.7 or |angle| >= 0.2)
+                if terminated[i, t]:
+                    z, angle = next_obs[i, t, 0], next_obs[i, t, 1]
+                    assert z <= 0.7 or angle.abs() >= 0.2 or next_obs[i, t].abs().max() >= 100
+                if truncated[i, t]:
+                    assert count[i, t] == 25
+                # the next step starts from a fresh (healthy, near-initial) state
+                assert not torch.equal(obs[i, t + 1], next_obs[i, t])
+                assert obs[i, t + 1, 0] > 1.2 and obs[i, t + 1, 1].abs() < 0.01
+                start = t + 1
+            else:
+                assert torch.equal(obs[i, t + 1], next_obs[i, t])
+    env.close()
+
+
+def test_gym_sync_collector_reproducible():
+    def collect(seed):
+        env = make_env(EnvConfig(name="Hopper-v5", num_envs=4, vectorization="gym_sync"), seed=seed)
+        torch.manual_seed(0)
+        collector = Collector(env, None, frames_per_batch=256, total_frames=512)
+        batches = [b.clone() for b in collector]
+        collector.shutdown()
+        env.close()
+        return batches
+
+    a, b, c = collect(1), collect(1), collect(2)
+    for ba, bb in zip(a, b, strict=True):
+        for key in (("next", "observation"), ("next", "reward"), "action", ("next", "done"),
+                    ("next", "episode_reward")):
+            assert torch.equal(ba[key], bb[key]), key
+    assert not torch.equal(a[0]["next", "observation"], c[0]["next", "observation"])

@@ -103,6 +103,10 @@ class EnvConfig:
     name: str = _f("Hopper-v5", "gymnasium id (e.g. Hopper-v5), or 'domain-task' for dm-control "
                    "(e.g. walker-walk, cartpole-swingup_sparse; split on the first '-')")
     num_envs: int = _f(1, "number of environment copies stepped together (SerialEnv when > 1)", ge=1)
+    vectorization: str = _f("auto", "how copies are stepped when num_envs > 1: 'gym_sync' (one in-process "
+                            "gymnasium SyncVectorEnv, gym backend only), 'serial' (TorchRL SerialEnv), "
+                            "or 'auto' (gym_sync for gym, serial for dmc)",
+                            choices=("auto", "serial", "gym_sync"))
     normalize_obs: bool = _f(True, "normalise observations with running mean/std (clipped to +-10)")
     max_episode_steps: int | None = _f(None, "episode step limit; null = the task's own limit "
                                        "(gymnasium TimeLimit, dm-control 1000 steps)", ge=1)
