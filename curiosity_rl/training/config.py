@@ -102,7 +102,7 @@ class EnvConfig:
                       choices=("gym", "dmc"))
     name: str = _f("Hopper-v5", "gymnasium id (e.g. Hopper-v5), or 'domain-task' for dm-control "
                    "(e.g. walker-walk, cartpole-swingup_sparse; split on the first '-')")
-    num_envs: int = _f(1, "number of environment copies stepped together (SerialEnv when > 1)", ge=1)
+    num_envs: int = _f(1, "number of environment copies stepped together (see env.vectorization)", ge=1)
     vectorization: str = _f("auto", "how copies are stepped when num_envs > 1: 'gym_sync' (one in-process "
                             "gymnasium SyncVectorEnv, gym backend only), 'serial' (TorchRL SerialEnv), "
                             "or 'auto' (gym_sync for gym, serial for dmc)",
@@ -222,8 +222,14 @@ class CheckpointConfig:
 class LoggerConfig:
     """Metrics logging."""
 
-    backend: str = _f("csv", "logger backend", choices=("csv", "tensorboard", "wandb"))
+    backend: str = _f("csv", "where metrics rows go besides metrics.csv (always written): 'csv' = "
+                      "nowhere else, 'tensorboard' (RUN_DIR/tensorboard), 'wandb' (offline, RUN_DIR/wandb)",
+                      choices=("csv", "tensorboard", "wandb"))
     progress_bar: bool = _f(True, "show a tqdm progress bar")
+    video_every_frames: int | None = _f(None, "record one deterministic episode as RUN_DIR/videos/"
+                                        "frames_<F>.mp4 every this many frames and at the end "
+                                        "(needs MUJOCO_GL=egl headless); null = no videos", ge=1)
+    wandb_project: str = _f("curiosity_rl", "W&B project name (backend 'wandb', offline mode)")
 
 
 @dataclass
@@ -597,6 +603,8 @@ def _validate(cfg: Config) -> None:
         )
     if not cfg.env.name:
         raise ConfigError("env.name: must not be empty")
+    if cfg.env.vectorization == "gym_sync" and cfg.env.backend != "gym":
+        raise ConfigError("env.vectorization: 'gym_sync' needs env.backend=gym (use 'serial' or 'auto' for dmc)")
     if cfg.env.backend == "gym":
         _check_gym_name(cfg.env.name)
     else:
