@@ -343,8 +343,8 @@ class DualTRPOLoss(LossModule):
     def loss_critic(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """Both critics' value losses (Algorithm 4 lines 12 and 16, "as in TRPO"):
         returns (behaviour + target, detached behaviour, detached target)."""
-        behavior, _ = self.behavior_loss.loss_critic(tensordict)
-        target, _ = self.target_loss.loss_critic(tensordict)
+        behavior = self.behavior_loss.loss_critic(tensordict)
+        target = self.target_loss.loss_critic(tensordict)
         return behavior + target, behavior.detach(), target.detach()
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:

@@ -316,9 +316,7 @@ class TRPOLoss(LossModule):
         )
 
     # -------------------------------------------------------------- forward
-    def loss_critic(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor]:
-        """Value regression on ``value_target`` (Algorithm 1 line 10); also returns the
-        explained variance 1 - Var[R̂ - V] / Var[R̂]."""
+    def _value_and_target(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor]:
         target = tensordict.get(self.tensor_keys.value_target, None)
         if target is None:
             raise KeyError(
@@ -326,12 +324,13 @@ class TRPOLoss(LossModule):
                 "Run loss.value_estimator(batch) first."
             )
         inputs = tensordict.select(*self.critic_network.in_keys, strict=False)
-        value = self.critic_network(inputs).get(self.tensor_keys.value)
-        target = target.detach()
-        loss = distance_loss(value, target, loss_function=self.loss_critic_type).mean()
-        with torch.no_grad():
-            explained = 1 - (target - value).var() / target.var().clamp_min(1e-8)
-        return loss, explained
+        return self.critic_network(inputs).get(self.tensor_keys.value), target.detach()
+
+    def loss_critic(self, tensordict: TensorDictBase) -> torch.Tensor:
+        """Value regression V_φ(s) on ``value_target`` R̂ (Algorithm 1 line 10),
+        differentiable w.r.t. the critic only."""
+        value, target = self._value_and_target(tensordict)
+        return distance_loss(value, target, loss_function=self.loss_critic_type).mean()
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         """Losses on a (mini)batch.
@@ -348,7 +347,8 @@ class TRPOLoss(LossModule):
         surrogate = importance_weighted_surrogate(
             log_prob, behavior_log_prob, self._advantage(tensordict), self.is_clip
         )
-        loss_critic, explained = self.loss_critic(tensordict)
+        value, target = self._value_and_target(tensordict)
+        loss_critic = distance_loss(value, target, loss_function=self.loss_critic_type).mean()
         with torch.no_grad():
             params_keys = self.actor_network.dist_params_keys
             if all(k in tensordict.keys(True) for k in params_keys):
@@ -357,6 +357,7 @@ class TRPOLoss(LossModule):
             else:  # no stored distribution: estimate KL(q || π) from the log-ratio
                 kl = (behavior_log_prob - log_prob).mean()
             entropy = dist.entropy().mean()
+            explained = 1 - (target - value).var() / target.var().clamp_min(1e-8)
         return TensorDict(
             loss_objective=-surrogate,
             loss_critic=loss_critic,

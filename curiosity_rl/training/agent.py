@@ -55,11 +55,12 @@ def _explained_variance(batch: TensorDictBase, value_key, target_key) -> float:
     return float(1 - (target - value).var() / target.var().clamp_min(1e-8))
 
 
-def fit_critic(critic_loss, optimizer, batch: TensorDictBase, epochs: int, minibatch_size: int) -> float:
+def fit_critic(critic_loss, optimizer, batch: TensorDictBase, keys, epochs: int, minibatch_size: int) -> float:
     """Regress the critic(s) on the batch's value targets (Algorithm 1 line 10): ``epochs``
     passes of shuffled minibatches of ``critic_loss(minibatch)``; returns the mean loss of
-    the last epoch."""
-    flat = batch.reshape(-1)
+    the last epoch. Only ``keys`` (the critics' inputs and targets) are carried into the
+    minibatches: indexing the whole batch costs more than the regression step itself."""
+    flat = batch.select(*keys).reshape(-1)
     n = flat.numel()
     last = []
     for _ in range(epochs):
@@ -217,8 +218,9 @@ class Agent:
             self.loss.value_estimator(batch)  # Alg. 1 lines 5-6
         explained = _explained_variance(batch, keys.value, keys.value_target)
         info = self.loss.trust_region_step(batch)  # lines 7-9
+        critic_keys = [*self.loss.critic_network.in_keys, keys.value_target]
         value_loss = fit_critic(
-            lambda mb: self.loss.loss_critic(mb)[0], self.optimizers["critic"], batch, value.epochs, value.minibatch_size
+            self.loss.loss_critic, self.optimizers["critic"], batch, critic_keys, value.epochs, value.minibatch_size
         )
         return {
             "kl": float(info["kl"]),
@@ -238,8 +240,11 @@ class Agent:
         explained = _explained_variance(batch, keys.value, keys.value_target)
         explained_target = _explained_variance(batch, keys.target_value, keys.target_value_target)
         info = self.loss.trust_region_step(batch)  # lines 11-12 and 15-16 (policy steps)
+        critic_keys = {*self.loss.behavior_critic.in_keys, *self.loss.target_critic.in_keys,
+                       keys.value_target, keys.target_value_target}
         fit_critic(
-            lambda mb: self.loss.loss_critic(mb)[0], self.optimizers["critic"], batch, value.epochs, value.minibatch_size
+            lambda mb: self.loss.loss_critic(mb)[0], self.optimizers["critic"], batch, critic_keys,
+            value.epochs, value.minibatch_size,
         )
         with torch.no_grad():
             _, behavior_value_loss, target_value_loss = self.loss.loss_critic(batch.reshape(-1))
