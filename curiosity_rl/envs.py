@@ -88,35 +88,6 @@ __all__ = [
 OBS_KEY = "observation"
 
 
-def _merge_moments(stats: RunningMeanStd, x: torch.Tensor) -> None:
-    """``stats.update(x)`` in place with fewer tensor ops (it runs once per env step).
-
-    The same parallel (Chan et al.) merge as
-    :meth:`~curiosity_rl.modules.running_stats.RunningMeanStd.update`, with the count
-    ratios computed as Python floats; results agree to float32 rounding. About 15-20 us
-    instead of ~50 us per call for an 11-dim observation.
-    """
-    mean, var, count = stats.mean, stats.var, stats.count
-    x = x.detach().to(mean.dtype).reshape(-1, *mean.shape)
-    n = x.shape[0]
-    if n == 0:
-        return
-    with torch.no_grad():
-        c = float(count)
-        total = c + n
-        if n == 1:
-            delta = x[0] - mean
-            var.mul_(c / total).addcmul_(delta, delta, value=c / (total * total))
-            mean.add_(delta, alpha=1.0 / total)
-        else:
-            batch_var, batch_mean = torch.var_mean(x, 0, correction=0)
-            delta = batch_mean - mean
-            var.mul_(c / total).add_(batch_var, alpha=n / total)
-            var.addcmul_(delta, delta, value=c * n / (total * total))
-            mean.add_(delta, alpha=n / total)
-        count.fill_(total)
-
-
 class RunningObservationNorm(Transform):
     """Normalise observations by running mean and std, clipped to ``±clip``.
 
@@ -182,7 +153,7 @@ class RunningObservationNorm(Transform):
         # puts them in eval mode, which flips the shared ``stats`` module's own flag.
         if not self.stats.training:
             self.stats.train(True)
-        _merge_moments(self.stats, obs)
+        self.stats.update(obs)
 
     def _normalise_td(self, next_tensordict: TensorDictBase, mask: torch.Tensor | None) -> TensorDictBase:
         for in_key, out_key in zip(self.in_keys, self.out_keys, strict=True):

@@ -42,21 +42,31 @@ class RunningMeanStd(nn.Module):
 
     @torch.no_grad()
     def update(self, x: torch.Tensor) -> None:
+        """Merge the moments of ``x`` ([..., *shape]) into the running ones, in place.
+
+        Written with in-place ops and Python-float count ratios because the observation
+        normaliser calls it at every env step (~15-20 µs instead of ~50 µs for 11 dims).
+        """
         if not self.training:
             return
-        x = x.detach().to(self.mean.dtype).reshape(-1, *self.mean.shape)
-        if x.shape[0] == 0:
+        mean, var, count = self.mean, self.var, self.count
+        x = x.detach().to(mean.dtype).reshape(-1, *mean.shape)
+        n = x.shape[0]
+        if n == 0:
             return
-        batch_mean = x.mean(0)
-        batch_var = x.var(0, unbiased=False)
-        batch_count = torch.tensor(float(x.shape[0]), device=x.device)
-        delta = batch_mean - self.mean
-        total = self.count + batch_count
-        new_mean = self.mean + delta * batch_count / total
-        m2 = self.var * self.count + batch_var * batch_count + delta.pow(2) * self.count * batch_count / total
-        self.mean.copy_(new_mean)
-        self.var.copy_(m2 / total)
-        self.count.copy_(total)
+        c = float(count)
+        total = c + n
+        if n == 1:
+            delta = x[0] - mean
+            var.mul_(c / total).addcmul_(delta, delta, value=c / (total * total))
+            mean.add_(delta, alpha=1.0 / total)
+        else:
+            batch_var, batch_mean = torch.var_mean(x, 0, correction=0)
+            delta = batch_mean - mean
+            var.mul_(c / total).add_(batch_var, alpha=n / total)
+            var.addcmul_(delta, delta, value=c * n / (total * total))
+            mean.add_(delta, alpha=n / total)
+        count.fill_(total)
 
     def normalize(self, x: torch.Tensor, clip: float | None = None) -> torch.Tensor:
         out = (x - self.mean) / self.std
