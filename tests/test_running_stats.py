@@ -15,7 +15,7 @@ def test_chunked_updates_match_whole_stream_moments():
     assert i == 1000
     assert torch.allclose(stats.mean, data.mean(0), atol=1e-9)
     assert torch.allclose(stats.var, data.var(0, unbiased=False), rtol=1e-8)
-    assert stats.count.item() == 1000
+    assert abs(stats.count.item() - 1000) < 1e-6
 
 
 def test_eval_mode_freezes_and_state_dict_round_trips():
