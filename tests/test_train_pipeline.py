@@ -149,6 +149,12 @@ def test_sigkill_and_resume_gives_contiguous_metrics(tmp_path, algorithm):
     assert resumed.returncode == 0, resumed.stderr
     rows, summary = check_run_dir(run_dir, algorithm, "Hopper-v5", iterations)
     assert summary["frames"] == 256 * iterations
+    # the statistics carried on from the checkpoint instead of restarting at the resume
+    ckpt = torch.load(run_dir / "checkpoints" / "last.pt", weights_only=False)
+    assert ckpt["obs_norm"]["stats.count"].item() >= 256 * iterations
+    if algorithm == "dual_trpo":
+        assert ckpt["modules"]["novelty_model"]["obs_stats.count"].item() == pytest.approx(256 * iterations, abs=1)
+        assert int(ckpt["modules"]["loss"]["iteration"]) == iterations
 
 
 def test_resume_refuses_corrupt_or_mismatched_checkpoint(tmp_path):
