@@ -52,7 +52,7 @@ def check_run_dir(run_dir, algorithm, env_name, iterations, frames_per_batch=256
 
 @pytest.mark.parametrize(
     "env_args, env_name",
-    [(["env.name=Hopper-v5"], "Hopper-v5"), (["env.backend=dmc", "env.name=walker-walk"], "walker-walk")],
+    [(["env.name=Hopper-v5"], "Hopper-v5"), (["env.backend=dmc", "env.name=walker-walk", "env.num_envs=2"], "walker-walk")],
 )
 @pytest.mark.parametrize("algorithm, novelty", [("trpo", "rnd"), ("trpo_exp", "rnd"), ("trpo_exp", "ae"),
                                                ("dual_trpo", "rnd")])

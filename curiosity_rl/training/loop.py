@@ -6,7 +6,9 @@ Run directory (``cfg.output_dir``):
 * ``metrics.csv``          one row per iteration (:func:`curiosity_rl.training.agent.metric_columns`);
 * ``checkpoints/last.pt``  written atomically every ``checkpoint.every_iterations`` and at the end;
 * ``summary.json``         at the end: algorithm, env, seed, frames, wall time, fps, final
-  deterministic evaluation on extrinsic reward.
+  deterministic evaluation on extrinsic reward;
+* ``videos/``, ``tensorboard/``, ``wandb/``  with ``logger.video_every_frames`` / ``logger.backend``
+  (:mod:`curiosity_rl.training.loggers`).
 """
 from __future__ import annotations
 
@@ -27,6 +29,7 @@ from curiosity_rl.training.agent import Agent, build_agent, metric_columns
 from curiosity_rl.training.checkpoint import load_checkpoint, rng_state, save_checkpoint, set_rng_state
 from curiosity_rl.training.config import Config, config_to_dict, save_config
 from curiosity_rl.training.evaluation import evaluate
+from curiosity_rl.training.loggers import RunLogger
 from curiosity_rl.training.metrics import MetricsWriter
 
 __all__ = ["train", "TrainResult", "RunExistsError", "CHECKPOINT"]
@@ -99,6 +102,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
                             keep_rows=None if checkpoint is None else iteration)
     eval_env = make_eval_env(cfg.env, seed=cfg.seed + _EVAL_SEED_OFFSET,
                              obs_norm_state_dict=None if obs_norm is None else obs_norm.state_dict())
+    run_logger = RunLogger(cfg, run_dir, frames=frames)  # TensorBoard / W&B, videos (logger.*)
 
     def run_evaluation() -> dict:
         eval_norm = get_obs_norm(eval_env)
@@ -141,6 +145,8 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
                 while next_eval <= frames:
                     next_eval += cfg.eval.every_frames
             metrics.write(row)
+            run_logger.log_row(row)
+            run_logger.maybe_video(frames, agent.policy, obs_norm, last=iteration == total_iterations)
             # ---- checkpoint
             if iteration % cfg.checkpoint.every_iterations == 0 or iteration == total_iterations:
                 write_checkpoint()
@@ -170,6 +176,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
     tmp = run_dir / "summary.json.tmp"
     tmp.write_text(json.dumps(summary, indent=2) + "\n")
     os.replace(tmp, run_dir / "summary.json")
-    env.close()
+    run_logger.close()
+    env.close(raise_if_closed=False)  # a SerialEnv may already be shut by its collector
     eval_env.close()
     return TrainResult(agent.policy, agent, summary, run_dir)
