@@ -9,6 +9,7 @@ import re
 import shutil
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -98,6 +99,38 @@ def test_rerun_skips_finished_and_resumes_checkpointed(sweep):
     after = json.loads((victim / "summary.json").read_text())
     assert after["frames"] == 512 and after["final_eval_return_mean"] == pytest.approx(before["final_eval_return_mean"])
     assert not _ray_processes(), "Ray left processes running"
+
+
+def test_sweep_joins_an_existing_cluster(tmp_path):
+    """--address: the trial runs on a Ray head started beforehand (`ray start --head --block`)."""
+    import socket
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    ray_bin = Path(PY).with_name("ray")
+    temp = tempfile.mkdtemp(prefix="ray", dir="/tmp")  # short: Ray's socket paths must fit in 107 bytes
+    # a throw-away head on loopback, without token authentication (the sweep passes --address as is)
+    head = subprocess.Popen([str(ray_bin), "start", "--head", "--block", f"--port={port}", "--node-ip-address=127.0.0.1",
+                             "--num-cpus=1", "--include-dashboard=false", "--disable-usage-stats",
+                             f"--temp-dir={temp}"], env={**ENV, "RAY_AUTH_MODE": "disabled"},
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        for line in head.stdout:  # wait until the head is up
+            if "block forever" in line or head.poll() is not None:
+                break
+        out = tmp_path / "sweep"
+        proc = subprocess.run([PY, "scripts/sweep.py", *SWEEP[:2], "--seeds", "1", "--set", *TINY,
+                               "--grid", "algorithm=trpo", "--out", str(out), "--address", f"127.0.0.1:{port}"],
+                              cwd=ROOT, env={**ENV, "RAY_AUTH_MODE": "disabled"}, capture_output=True, text=True,
+                              timeout=120)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        assert "1/1 done (0 skipped)" in proc.stdout and (out / "trpo_Hopper-v5_s0" / "summary.json").is_file()
+    finally:
+        head.terminate()  # `ray start --block` stops the processes it started on SIGTERM
+        head.wait(timeout=60)
+        shutil.rmtree(temp, ignore_errors=True)
+    assert not _ray_processes(30.0), "Ray left processes running"
 
 
 def test_sweep_bad_input_exits_2(tmp_path, capsys):
@@ -276,6 +309,18 @@ def test_tensorboard_logger_and_training_videos(tmp_path):
     videos = sorted(p.name for p in (run / "videos").glob("*.mp4"))
     assert videos == ["frames_000000256.mp4", "frames_000000512.mp4"]
     assert all((run / "videos" / v).stat().st_size > 0 for v in videos)
+
+
+def test_wandb_offline_logger(tmp_path):
+    pytest.importorskip("wandb")  # not part of the test extra (pip install ".[wandb]")
+    from curiosity_rl.training.config import load_config
+    from curiosity_rl.training.loop import train
+
+    cfg = load_config(None, [*TINY, "logger.progress_bar=false", "logger.backend=wandb",
+                             f"output_dir={tmp_path / 'run'}"])
+    run = train(cfg).run_dir
+    offline = list((run / "wandb").rglob("offline-run-*/*.wandb"))
+    assert offline and offline[0].stat().st_size > 0
 
 
 def test_config_rejects_bad_video_interval():

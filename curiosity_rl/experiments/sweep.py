@@ -272,9 +272,13 @@ def _init_ray(address: str | None, num_cpus: int | None):
     kwargs = dict(include_dashboard=False, log_to_driver=False, logging_level="ERROR",
                   configure_logging=True, ignore_reinit_error=True)
     if address:
-        ray.init(address=address, **kwargs)
+        try:
+            ray.init(address=address, **kwargs)
+        except (ConnectionError, RuntimeError) as exc:
+            raise ValueError(f"--address {address}: cannot join the Ray cluster ({str(exc).splitlines()[0]})") from None
     else:
-        ray.init(num_cpus=num_cpus or os.cpu_count() or 1, **kwargs)
+        # "local": always a new instance, never a cluster that `ray start` left on this machine
+        ray.init(address="local", num_cpus=num_cpus or os.cpu_count() or 1, **kwargs)
     return ray
 
 
