@@ -7,8 +7,8 @@ cd "$(dirname "$0")/.."
 export MUJOCO_GL=egl
 # 1. TRPO and Dual TRPO side by side, 3 tasks x 3 seeds (issues 3 and 5)
 python benchmarks/learning.py --tag 1M --seeds 0 1 2 --configs \
-  trpo_hopper dual_hopper trpo_walker dual_walker trpo_halfcheetah dual_halfcheetah
-# 2. TRPO-EXP variants (issue 4), seed 0 first
+  trpo_hopper trpo_walker dual_hopper dual_walker trpo_halfcheetah dual_halfcheetah
+# 2. TRPO-EXP variants (issue 4)
 python benchmarks/learning.py --tag 1M --seeds 0 1 2 --configs \
-  trpo_rnd_hopper trpo_rnd_walker trpo_ae_walker trpo_rnd_halfcheetah trpo_ae_hopper trpo_ae_halfcheetah \
-  trpo_nrnd_hopper trpo_nrnd_walker trpo_nrnd_halfcheetah
+  trpo_rnd_walker trpo_nrnd_walker trpo_ae_walker trpo_nrnd_hopper trpo_rnd_hopper trpo_ae_hopper \
+  trpo_nrnd_halfcheetah trpo_rnd_halfcheetah trpo_ae_halfcheetah

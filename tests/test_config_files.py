@@ -18,7 +18,7 @@ def test_config_loads_and_matches_its_name(path):
     if "dmc" in parts:
         assert cfg.env.backend == "dmc" and cfg.env.name == "walker-walk"
     if parts[0] == "dual":
-        assert cfg.algorithm == "dual_trpo" and cfg.novelty.model == "rnd"
+        assert cfg.algorithm == "dual_trpo" and cfg.novelty.model == "rnd" and cfg.novelty.normalization == "reward_std"
     if parts[0] == "trpo" and len(parts) == 3 and "dmc" not in parts:
         variant = parts[1]
         assert cfg.algorithm == "trpo_exp"
