@@ -29,7 +29,7 @@ sys.path.insert(0, str(ROOT))
 import torch  # noqa: E402
 import torchrl  # noqa: E402
 
-from curiosity_rl.training.config import load_config  # noqa: E402
+from curiosity_rl.training.config import config_to_dict, load_config  # noqa: E402
 from curiosity_rl.training.loop import CHECKPOINT, train  # noqa: E402
 
 
@@ -71,6 +71,7 @@ def main() -> int:
             record = {
                 "config": name,
                 "overrides": args.set,
+                "resolved_config": config_to_dict(cfg),
                 "summary": summary,
                 "eval_curve": eval_curve(run_dir),
                 "date": dt.date.today().isoformat(),
