@@ -173,3 +173,16 @@ def test_resume_refuses_corrupt_or_mismatched_checkpoint(tmp_path):
     ckpt.unlink()
     proc = run_cli("--resume", str(run_dir))
     assert proc.returncode == 2 and "no checkpoint" in proc.stderr
+
+
+def test_novelty_stage_merges_observation_statistics_once_per_batch():
+    from tensordict import TensorDict
+
+    from curiosity_rl.training.agent import NoveltyStage
+
+    cfg = load_config(None, ["algorithm=trpo_exp", "novelty.update_epochs=3"])
+    stage = NoveltyStage(cfg, obs_dim=5)
+    batch = TensorDict({"next": {"observation": torch.randn(4, 25, 5)}}, batch_size=[4, 25])
+    losses = [stage.train(batch) for _ in range(2)]
+    assert stage.model.obs_stats.count.item() == pytest.approx(200, abs=1e-3)
+    assert all(torch.isfinite(torch.tensor(losses)))

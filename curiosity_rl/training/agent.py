@@ -97,7 +97,8 @@ class NoveltyStage:
             beta=novelty.beta,
             total_reward_key="total_reward",
         )
-        self.loss = NoveltyLoss(model, update_fraction=novelty.update_fraction)
+        # statistics are merged once per batch in train(), not once per epoch
+        self.loss = NoveltyLoss(model, update_fraction=novelty.update_fraction, update_obs_stats=False)
         self.optimizer = torch.optim.Adam(model.parameters(), lr=novelty.lr)
         self.update_every = novelty.update_every
         self.update_epochs = novelty.update_epochs
@@ -131,6 +132,7 @@ class NoveltyStage:
         return sum(finished) / len(finished) if finished else float("nan")
 
     def train(self, batch: TensorDictBase) -> float:
+        self.loss.update_obs_stats(batch)
         losses = []
         for _ in range(self.update_epochs):
             self.optimizer.zero_grad(set_to_none=True)
