@@ -87,7 +87,7 @@ def test_conjugate_gradient_solves_random_spd_systems():
         m = torch.randn(n, n, generator=g, dtype=torch.float64)
         a = m @ m.T + 0.5 * torch.eye(n, dtype=torch.float64)
         b = torch.randn(n, generator=g, dtype=torch.float64)
-        x = conjugate_gradient(lambda v: a @ v, b, iters=4 * n, residual_tol=1e-30)
+        x = conjugate_gradient(lambda v, a=a: a @ v, b, iters=4 * n, residual_tol=1e-30)
         assert (a @ x - b).norm() / b.norm() < 1e-6
 
 
