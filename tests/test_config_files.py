@@ -31,3 +31,13 @@ def test_the_report_grid_is_complete():
     for task in TASKS:
         assert {f"trpo_{task}", f"dual_{task}", f"trpo_ae_{task}", f"trpo_rnd_{task}", f"trpo_nrnd_{task}"} <= names
     assert {"trpo_dmc_walker", "dual_dmc_walker", "ppo_hopper", "base"} <= names
+
+
+@pytest.mark.parametrize("path", sorted((CONFIGS[0].parent / "sparse").glob("*.yaml")), ids=lambda p: p.stem)
+def test_sparse_configs_load(path):
+    cfg = load_config(str(path), [])
+    assert cfg.novelty.intrinsic_critic and cfg.novelty.normalization == "return_std"
+    algorithm = {"trpo": "trpo", "trpo_rnd": "trpo_exp", "dual": "dual_trpo"}
+    prefix = path.stem.rsplit("_", 1)[0]
+    if prefix in algorithm:
+        assert cfg.algorithm == algorithm[prefix]

@@ -186,3 +186,22 @@ def test_novelty_stage_merges_observation_statistics_once_per_batch():
     losses = [stage.train(batch) for _ in range(2)]
     assert stage.model.obs_stats.count.item() == pytest.approx(200, abs=1e-3)
     assert all(torch.isfinite(torch.tensor(losses)))
+
+
+@pytest.mark.parametrize("task, env_name", [("mountaincar", "MountainCarContinuous-v0"),
+                                             ("cartpole", "cartpole-swingup_sparse")])
+def test_sparse_tasks_run_dual_trpo_with_intrinsic_critic_and_warmup(tmp_path, task, env_name):
+    cfg = load_config(str(ROOT / "configs" / "sparse" / f"dual_{task}.yaml"),
+                      TINY + ["novelty.warmup_frames=512", f"output_dir={tmp_path / task}"])
+    assert cfg.novelty.intrinsic_critic and not cfg.novelty.episodic
+    result = train(cfg)
+    check_run_dir(tmp_path / task, "dual_trpo", env_name, iterations=2)
+    assert result.summary["warmup_frames"] == 512
+    ckpt = load_checkpoint(tmp_path / task / "checkpoints" / "last.pt", algorithm="dual_trpo", env=env_name)
+    # warm-up frames reached both normalisers; the intrinsic critic is saved with the run
+    assert ckpt["obs_norm"]["stats.count"].item() >= 512 + 512
+    assert ckpt["modules"]["novelty_model"]["obs_stats.count"].item() >= 512 + 512
+    assert any(k.startswith("critic.") for k in ckpt["modules"]["intrinsic_stream"])
+    # the target's critic never regresses on intrinsic reward: its keys stay extrinsic
+    assert result.agent.loss.target_loss.tensor_keys.reward == "reward"
+    assert result.agent.loss.behavior_loss.tensor_keys.reward == "reward"  # A_int comes from its own stream

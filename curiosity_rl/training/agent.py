@@ -23,7 +23,7 @@ from torch import nn
 from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
 from curiosity_rl.modules import AutoencoderNovelty, RNDNovelty, make_gaussian_actor, make_value_network
-from curiosity_rl.objectives import DualTRPOLoss, NoveltyLoss, TRPOLoss
+from curiosity_rl.objectives import DualTRPOLoss, IntrinsicAdvantage, NoveltyLoss, TRPOLoss
 from curiosity_rl.transforms import NoveltyRewardTransform
 
 __all__ = ["Agent", "NoveltyStage", "build_agent", "metric_columns"]
@@ -96,6 +96,8 @@ class NoveltyStage:
             gamma=novelty.gamma,
             beta=novelty.beta,
             total_reward_key="total_reward",
+            # a separate intrinsic stream may be non-episodic; the combined reward is not
+            episodic_return_filter=novelty.episodic if novelty.intrinsic_critic else True,
         )
         # statistics are merged once per batch in train(), not once per epoch
         self.loss = NoveltyLoss(model, update_fraction=novelty.update_fraction, update_obs_stats=False)
@@ -103,6 +105,8 @@ class NoveltyStage:
         self.update_every = novelty.update_every
         self.update_epochs = novelty.update_epochs
         self._episode_intrinsic: torch.Tensor | None = None
+        # with novelty.intrinsic_critic: its own critic and advantage stream (set by build_agent)
+        self.stream: IntrinsicAdvantage | None = None
 
     def annotate(self, batch: TensorDictBase) -> dict:
         self.transform(batch)
@@ -143,7 +147,10 @@ class NoveltyStage:
         return sum(losses) / len(losses)
 
     def modules(self) -> dict[str, nn.Module]:
-        return {"novelty_model": self.model, "novelty_transform": self.transform}
+        out = {"novelty_model": self.model, "novelty_transform": self.transform}
+        if self.stream is not None:
+            out["intrinsic_stream"] = self.stream
+        return out
 
     def optimizers(self) -> dict:
         return {"novelty": self.optimizer}
@@ -213,17 +220,31 @@ class Agent:
             row.update(self._trpo_update(batch))
         return row
 
+    def _add_intrinsic_stream(self, batch: TensorDictBase) -> None:
+        """Â ← Â_ext + β·Â_int when the intrinsic reward has its own critic (Burda et al.)."""
+        if self.novelty is not None and self.novelty.stream is not None:
+            self.novelty.stream(batch)
+
+    def _with_intrinsic_critic(self, critic_loss, keys: list):
+        """The critic regression, plus V_int's when there is an intrinsic stream."""
+        stream = None if self.novelty is None else self.novelty.stream
+        if stream is None:
+            return critic_loss, keys
+        return (lambda mb: critic_loss(mb) + stream.loss_critic(mb)), [*keys, stream.value_target_key]
+
     def _trpo_update(self, batch: TensorDictBase) -> dict:
         value = self.cfg.value
         keys = self.loss.tensor_keys
         with torch.no_grad():
             self.loss.value_estimator(batch)  # Alg. 1 lines 5-6
+            self._add_intrinsic_stream(batch)
         explained = _explained_variance(batch, keys.value, keys.value_target)
         info = self.loss.trust_region_step(batch)  # lines 7-9
-        critic_keys = [*self.loss.critic_network.in_keys, keys.value_target]
-        value_loss = fit_critic(
-            self.loss.loss_critic, self.optimizers["critic"], batch, critic_keys, value.epochs, value.minibatch_size
+        critic_loss, critic_keys = self._with_intrinsic_critic(
+            self.loss.loss_critic, [*self.loss.critic_network.in_keys, keys.value_target]
         )
+        value_loss = fit_critic(critic_loss, self.optimizers["critic"], batch, critic_keys, value.epochs,
+                                value.minibatch_size)
         return {
             "kl": float(info["kl"]),
             "surrogate_improvement": float(info["surrogate_improvement"]),
@@ -239,15 +260,17 @@ class Agent:
         keys = self.loss.tensor_keys
         with torch.no_grad():
             self.loss.value_estimator(batch)  # Alg. 4 lines 9-10 and 13-14
+            self._add_intrinsic_stream(batch)  # behaviour only
         explained = _explained_variance(batch, keys.value, keys.value_target)
         explained_target = _explained_variance(batch, keys.target_value, keys.target_value_target)
         info = self.loss.trust_region_step(batch)  # lines 11-12 and 15-16 (policy steps)
-        critic_keys = {*self.loss.behavior_critic.in_keys, *self.loss.target_critic.in_keys,
-                       keys.value_target, keys.target_value_target}
-        fit_critic(
-            lambda mb: self.loss.loss_critic(mb)[0], self.optimizers["critic"], batch, critic_keys,
-            value.epochs, value.minibatch_size,
+        critic_loss, critic_keys = self._with_intrinsic_critic(
+            lambda mb: self.loss.loss_critic(mb)[0],
+            [*self.loss.behavior_critic.in_keys, *self.loss.target_critic.in_keys, keys.value_target,
+             keys.target_value_target],
         )
+        fit_critic(critic_loss, self.optimizers["critic"], batch, set(critic_keys), value.epochs,
+                   value.minibatch_size)
         with torch.no_grad():
             _, behavior_value_loss, target_value_loss = self.loss.loss_critic(batch.reshape(-1))
         sync = self.loss.synchronize(batch)  # line 17
@@ -327,6 +350,14 @@ def build_agent(cfg, env) -> Agent:
     gae = dict(gamma=value.gamma, lmbda=value.lmbda)
     obs_dim = int(obs_spec["observation"].shape[-1])
     novelty = NoveltyStage(cfg, obs_dim) if cfg.algorithm in ("trpo_exp", "dual_trpo") else None
+    intrinsic_critic_params = []
+    if novelty is not None and cfg.novelty.intrinsic_critic:
+        novelty.stream = IntrinsicAdvantage(
+            make_value_network(obs_spec, out_key="intrinsic_state_value", **net_kwargs),
+            beta=cfg.novelty.beta, gamma=cfg.novelty.gamma, lmbda=value.lmbda, episodic=cfg.novelty.episodic,
+            loss_critic_type=value.loss_type,
+        )
+        intrinsic_critic_params = list(novelty.stream.critic.parameters())
 
     if cfg.algorithm == "ppo":
         policy, critic = actor(), make_value_network(obs_spec, **net_kwargs)
@@ -352,15 +383,17 @@ def build_agent(cfg, env) -> Agent:
             sync_kl=dual.sync_kl,
             **trust_region,
         )
+        if novelty.stream is not None:  # the behaviour's own critic learns the extrinsic part only
+            loss.set_keys(total_reward=loss.tensor_keys.reward)
         loss.make_value_estimator(ValueEstimators.GAE, **gae)
-        critics = list(loss.behavior_critic.parameters()) + list(loss.target_critic.parameters())
+        critics = [*loss.behavior_critic.parameters(), *loss.target_critic.parameters(), *intrinsic_critic_params]
         optimizer = torch.optim.Adam(critics, lr=value.lr)
         return Agent(cfg.algorithm, cfg, target_actor, behavior_actor, loss, {"critic": optimizer}, novelty)
 
     policy, critic = actor(), make_value_network(obs_spec, **net_kwargs)
     loss = TRPOLoss(policy, critic, **trust_region)
-    if novelty is not None:  # trpo_exp: the unmodified TRPO loss reads the combined reward
+    if novelty is not None and novelty.stream is None:  # trpo_exp: the unmodified loss reads r + β·r_int
         loss.set_keys(reward="total_reward")
     loss.make_value_estimator(ValueEstimators.GAE, **gae)
-    optimizer = torch.optim.Adam(critic.parameters(), lr=value.lr)
+    optimizer = torch.optim.Adam([*critic.parameters(), *intrinsic_critic_params], lr=value.lr)
     return Agent(cfg.algorithm, cfg, policy, policy, loss, {"critic": optimizer}, novelty)

@@ -184,8 +184,14 @@ class NoveltyConfig:
     update_epochs: int = _f(1, "novelty-model epochs per update", ge=1)
     update_fraction: float = _f(0.25, "fraction of the batch used per novelty update, in (0, 1]",
                                 gt=0, le=1)
-    gamma: float = _f(0.99, "discount of the intrinsic return (for return_std normalisation), in (0, 1]",
-                      gt=0, le=1)
+    gamma: float = _f(0.99, "discount of the intrinsic return (return_std normalisation and the "
+                      "intrinsic critic), in (0, 1]", gt=0, le=1)
+    intrinsic_critic: bool = _f(False, "give the intrinsic reward its own critic and advantage stream, "
+                                "A = A_ext + beta*A_int (Burda et al.), instead of one critic on r + beta*r_int")
+    episodic: bool = _f(False, "with intrinsic_critic: intrinsic returns stop at episode ends "
+                        "(false = non-episodic, Burda et al.)")
+    warmup_frames: int = _f(0, "random-policy frames run before training to initialise the observation "
+                            "statistics (env normaliser and novelty model); not counted in total_frames", ge=0)
 
 
 @dataclass

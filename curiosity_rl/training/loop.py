@@ -58,6 +58,18 @@ def _finished_episode_return(batch) -> tuple[float, int]:
     return float(returns.mean()), int(done.sum())
 
 
+@torch.no_grad()
+def warm_up_observation_statistics(env, agent: Agent, frames: int) -> None:
+    """Initialise the observation statistics from random actions before training (Burda et
+    al. 2018, sec. 2.4): the env's normaliser learns as it steps, and the novelty model's
+    own statistics take the normalised observations. The frames are not counted as training
+    frames and the batch is discarded."""
+    steps = max(1, math.ceil(frames / max(1, env.batch_size.numel())))
+    rollout = env.rollout(max_steps=steps, break_when_any_done=False)
+    if agent.novelty is not None:
+        agent.novelty.model.update_obs_stats(rollout.get(("next", "observation")))
+
+
 def train(cfg: Config, resume: bool = False) -> TrainResult:
     """Train ``cfg.algorithm`` on ``cfg.env`` until ``cfg.collector.total_frames``.
 
@@ -95,6 +107,9 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
         frames, wall_time = checkpoint["frames"], checkpoint["wall_time_s"]
         next_eval, last_eval = checkpoint["next_eval"], checkpoint["last_eval"]
         set_rng_state(checkpoint["rng"])
+
+    if checkpoint is None and cfg.novelty.warmup_frames > 0:
+        warm_up_observation_statistics(env, agent, cfg.novelty.warmup_frames)
 
     run_dir.mkdir(parents=True, exist_ok=True)
     save_config(cfg, run_dir / "config.yaml")
@@ -165,6 +180,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
         "seed": cfg.seed,
         "frames": frames,
         "iterations": iteration,
+        "warmup_frames": cfg.novelty.warmup_frames,
         "wall_time_s": round(wall_time, 3),
         "fps": round(frames / wall_time, 1) if wall_time > 0 else None,
         "final_eval_return_mean": last_eval["mean"],

@@ -1,0 +1,2 @@
+base: task_cartpole.yaml
+algorithm: dual_trpo

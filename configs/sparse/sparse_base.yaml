@@ -1,0 +1,16 @@
+# Sparse-reward tasks (issue 8). What the RND literature (Burda et al. 2018) found necessary,
+# switched on for the runs that use a novelty bonus; NOT yet tuned or measured here:
+#   - a separate intrinsic critic with its own discount (novelty.gamma), A = A_ext + beta*A_int,
+#   - non-episodic intrinsic returns (novelty.episodic: false),
+#   - observation statistics initialised from a random-policy warm-up (novelty.warmup_frames),
+#   - return_std normalisation of the bonus.
+base: ../base.yaml
+novelty:
+  model: rnd
+  beta: 0.5
+  normalization: return_std
+  intrinsic_critic: true
+  episodic: false
+  warmup_frames: 10000
+collector:
+  total_frames: 500000

@@ -1,0 +1,2 @@
+base: task_mountaincar.yaml
+algorithm: trpo_exp
