@@ -3,6 +3,7 @@
 
     python benchmarks/summarize.py 1M          # per task x algorithm: seeds, median, mean ± std
     python benchmarks/summarize.py 1M --fps    # also the training frames/s
+    python benchmarks/summarize.py 1M --last 3 # score = mean of the last 3 evaluations (less noisy)
 
 Every figure in BENCHMARKS.md that comes from a learning run is printed by this script from
 the stored JSON (one file per run), so it can be traced to the run that produced it.
@@ -29,6 +30,8 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("tag")
     parser.add_argument("--fps", action="store_true")
+    parser.add_argument("--last", type=int, default=0,
+                        help="score a run by the mean of its last N evaluations instead of the final one")
     args = parser.parse_args()
     runs = defaultdict(list)
     for path in sorted((ROOT / "benchmarks" / "results" / "learning" / args.tag).glob("*.json")):
@@ -46,7 +49,10 @@ def main() -> None:
             if not records:
                 cells.append("—")
                 continue
-            returns = [r["summary"]["final_eval_return_mean"] for r in records]
+            if args.last:
+                returns = [statistics.mean(p["eval_return"] for p in r["eval_curve"][-args.last:]) for r in records]
+            else:
+                returns = [r["summary"]["final_eval_return_mean"] for r in records]
             seeds = ",".join(str(r["summary"]["seed"]) for r in records)
             spread = f" ± {statistics.pstdev(returns):.0f}" if len(returns) > 1 else ""
             cell = f"{statistics.median(returns):.0f} (mean {statistics.mean(returns):.0f}{spread}; seeds {seeds})"
