@@ -53,6 +53,7 @@ import inspect
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
 import torch
 from tensordict import TensorDictBase
 from torchrl._utils import seed_generator
@@ -235,9 +236,7 @@ def _resolve_vectorization(backend: str, vectorization: str | None) -> str:
     if mode not in VECTORIZATION_MODES:
         raise ValueError(f"unknown env vectorization {mode!r} (expected one of {', '.join(VECTORIZATION_MODES)})")
     if mode == "auto":
-        return "gym_sync" if backend == "gym" else "serial"
-    if mode == "gym_sync" and backend != "gym":
-        raise ValueError(f"env vectorization 'gym_sync' needs the gym backend, got backend {backend!r}")
+        return "gym_sync"
     return mode
 
 
@@ -268,6 +267,51 @@ class _SyncVectorGymWrapper(GymWrapper):
         return seed  # the next seed of the chain, as SerialEnv.set_seed returns
 
 
+class _DMControlGymnasium:
+    """A dm-control suite task as a gymnasium env with one flat float64 observation.
+
+    The observation is the task's entries flattened and concatenated in sorted-key order,
+    the layout :func:`_dmc_flatten_transforms` gives the :class:`~torchrl.envs.DMControlEnv`
+    path, so that gymnasium's in-process ``SyncVectorEnv`` can batch dm-control tasks too.
+    ``reset(seed=s)`` reseeds the task's random state as ``DMControlEnv.set_seed(s)`` does.
+    An episode is *terminated* when dm-control ends it with discount 0 and *truncated* when
+    it ends on the suite's time limit.
+    """
+
+    def __new__(cls, *args, **kwargs):  # a gymnasium.Env subclass built lazily (import cost)
+        import gymnasium
+
+        class _Env(gymnasium.Env):
+            metadata = {"render_modes": []}
+
+            def __init__(self, domain: str, task: str, lift_time_limit: bool):
+                from dm_control import suite
+
+                task_kwargs = {"time_limit": float("inf")} if lift_time_limit else {}
+                self.dm_env = suite.load(domain, task, task_kwargs=task_kwargs)
+                self._keys = sorted(self.dm_env.observation_spec())
+                dim = sum(int(np.prod(self.dm_env.observation_spec()[k].shape)) for k in self._keys)
+                self.observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (dim,), np.float64)
+                act = self.dm_env.action_spec()
+                self.action_space = gymnasium.spaces.Box(act.minimum.astype(np.float64),
+                                                         act.maximum.astype(np.float64), act.shape, np.float64)
+
+            def _flat(self, observation) -> np.ndarray:
+                return np.concatenate([np.asarray(observation[k], np.float64).ravel() for k in self._keys])
+
+            def reset(self, *, seed=None, options=None):
+                if seed is not None:
+                    self.dm_env.task._random = np.random.RandomState(seed)
+                return self._flat(self.dm_env.reset().observation), {}
+
+            def step(self, action):
+                ts = self.dm_env.step(action)
+                terminated = bool(ts.last() and ts.discount == 0)
+                return self._flat(ts.observation), float(ts.reward or 0.0), terminated, bool(ts.last()) and not terminated, {}
+
+        return _Env(*args, **kwargs)
+
+
 def _make_gym_sync_env(name: str, num_envs: int, max_episode_steps: int | None) -> EnvBase:
     """``num_envs`` copies of gymnasium ``name`` in one in-process ``SyncVectorEnv``.
 
@@ -280,6 +324,19 @@ def _make_gym_sync_env(name: str, num_envs: int, max_episode_steps: int | None) 
 
     kwargs = {} if max_episode_steps is None else {"max_episode_steps": int(max_episode_steps)}
     make_one = functools.partial(gymnasium.make, name, **kwargs)
+    return _sync_vector(make_one, num_envs)
+
+
+def _make_dmc_sync_env(name: str, num_envs: int, max_episode_steps: int | None) -> EnvBase:
+    """``num_envs`` copies of a dm-control task in one in-process ``SyncVectorEnv``."""
+    domain, task = _split_dmc(name)
+    lift = max_episode_steps is not None and _dmc_accepts_time_limit(domain, task)
+    return _sync_vector(functools.partial(_DMControlGymnasium, domain, task, lift), num_envs)
+
+
+def _sync_vector(make_one, num_envs: int) -> EnvBase:
+    import gymnasium
+
     vec = gymnasium.vector.SyncVectorEnv(
         [make_one] * num_envs, autoreset_mode=gymnasium.vector.AutoresetMode.DISABLED
     )
@@ -345,7 +402,8 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True) -> TransformedEnv:
         # gymnasium sync vector env in GymWrapper, 8 copies: 3,387 frames/s with SAME_STEP
         # auto-reset, ~4,500 with auto-reset disabled; SerialEnv(8) 1,204; GymEnv(num_envs=8)
         # (subprocesses) 2,343; raw gymnasium single env ~7,900 steps/s.
-        base = _make_gym_sync_env(name, num_envs, max_steps)
+        make_sync = _make_gym_sync_env if backend == "gym" else _make_dmc_sync_env
+        base = make_sync(name, num_envs, max_steps)
     else:
         # SerialEnv rather than GymEnv(name, num_envs=n): GymEnv's vectorised form is a
         # gymnasium AsyncVectorEnv (spawned worker processes, ~3 s start-up per env, and a
@@ -357,7 +415,7 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True) -> TransformedEnv:
         base = SerialEnv(num_envs, factory)
 
     transforms: list[Transform] = []
-    if backend == "dmc":
+    if backend == "dmc" and not (num_envs > 1 and mode == "gym_sync"):  # the sync path is flat already
         transforms += _dmc_flatten_transforms(base)
     transforms.append(DoubleToFloat())
     # the policy samples unbounded Gaussian actions; only the copy sent to the simulator

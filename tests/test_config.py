@@ -378,7 +378,3 @@ def test_env_vectorization_key():
     msg = _error(None, ["env.vectorization=subproc"])
     assert msg.startswith("env.vectorization: 'subproc' is not one of 'auto', 'serial', 'gym_sync'"), msg
 
-
-def test_gym_sync_vectorization_needs_the_gym_backend():
-    with pytest.raises(ConfigError, match="env.vectorization"):
-        load_config(None, ["env.backend=dmc", "env.name=walker-walk", "env.vectorization=gym_sync"])

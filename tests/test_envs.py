@@ -198,12 +198,12 @@ def test_vectorization_choice():
     assert isinstance(make_env(EnvConfig(name="Hopper-v5", num_envs=2), seed=0).base_env, GymWrapper)
     assert isinstance(make_env(EnvConfig(name="Hopper-v5", num_envs=2, vectorization="serial"), seed=0).base_env,
                       SerialEnv)
-    dmc = make_env(EnvConfig(backend="dmc", name="walker-walk", num_envs=2), seed=0)  # auto -> serial
-    assert isinstance(dmc.base_env, SerialEnv)
+    dmc = make_env(EnvConfig(backend="dmc", name="walker-walk", num_envs=2), seed=0)  # auto -> gym_sync too
+    assert isinstance(dmc.base_env, GymWrapper)
+    assert isinstance(make_env(EnvConfig(backend="dmc", name="walker-walk", num_envs=2, vectorization="serial"),
+                               seed=0).base_env, SerialEnv)
     # a single copy is never vectorised (batch size [])
     assert make_env(EnvConfig(name="Hopper-v5", vectorization="gym_sync"), seed=0).batch_size == torch.Size([])
-    with pytest.raises(ValueError, match="gym backend"):
-        make_env(EnvConfig(backend="dmc", name="walker-walk", num_envs=2, vectorization="gym_sync"), seed=0)
     with pytest.raises(ValueError, match="vectorization"):
         make_env({"backend": "gym", "name": "Hopper-v5", "num_envs": 2, "vectorization": "async"}, seed=0)
 
@@ -288,3 +288,19 @@ def test_gym_sync_collector_reproducible():
                     ("next", "episode_reward")):
             assert torch.equal(ba[key], bb[key]), key
     assert not torch.equal(a[0]["next", "observation"], c[0]["next", "observation"])
+
+
+def test_dmc_gym_sync_equals_serial_across_episode_ends():
+    """dm-control copies in one gymnasium SyncVectorEnv give the SerialEnv path's numbers:
+    same flat observation layout, seeding, rewards and episode ends (a 20-step limit here)."""
+    rollouts = {}
+    for mode in ("serial", "gym_sync"):
+        env = make_env(EnvConfig(backend="dmc", name="cartpole-swingup_sparse", num_envs=2, vectorization=mode,
+                                 normalize_obs=False, max_episode_steps=20), seed=3)
+        check_env_specs(env)
+        torch.manual_seed(0)
+        rollouts[mode] = env.rollout(50, break_when_any_done=False)
+    a, b = rollouts["serial"], rollouts["gym_sync"]
+    assert a["next", "done"].sum() == 4  # both copies ended twice
+    for key in (("next", "observation"), ("next", "reward"), ("next", "done"), ("next", "episode_reward"), "action"):
+        assert torch.equal(a[key], b[key]), key

@@ -3,4 +3,3 @@ base: sparse_base.yaml
 env:
   backend: dmc
   name: cartpole-swingup_sparse
-  num_envs: 1

@@ -104,8 +104,8 @@ class EnvConfig:
                    "(e.g. walker-walk, cartpole-swingup_sparse; split on the first '-')")
     num_envs: int = _f(1, "number of environment copies stepped together (see env.vectorization)", ge=1)
     vectorization: str = _f("auto", "how copies are stepped when num_envs > 1: 'gym_sync' (one in-process "
-                            "gymnasium SyncVectorEnv, gym backend only), 'serial' (TorchRL SerialEnv), "
-                            "or 'auto' (gym_sync for gym, serial for dmc)",
+                            "gymnasium SyncVectorEnv; dm-control tasks through a flat-observation adapter), "
+                            "'serial' (TorchRL SerialEnv), or 'auto' (= gym_sync)",
                             choices=("auto", "serial", "gym_sync"))
     normalize_obs: bool = _f(True, "normalise observations with running mean/std (clipped to +-10)")
     max_episode_steps: int | None = _f(None, "episode step limit; null = the task's own limit "
@@ -609,8 +609,6 @@ def _validate(cfg: Config) -> None:
         )
     if not cfg.env.name:
         raise ConfigError("env.name: must not be empty")
-    if cfg.env.vectorization == "gym_sync" and cfg.env.backend != "gym":
-        raise ConfigError("env.vectorization: 'gym_sync' needs env.backend=gym (use 'serial' or 'auto' for dmc)")
     if cfg.env.backend == "gym":
         _check_gym_name(cfg.env.name)
     else:
