@@ -13,7 +13,7 @@ Batched envs (``num_envs > 1``) carry the transforms on the *outer* env, so the
 normaliser's statistics are shared by all copies. How the copies are stepped is chosen by
 ``env.vectorization``:
 
-* ``"gym_sync"`` (the ``"auto"`` choice for gymnasium): one in-process
+* ``"gym_sync"`` (the ``"auto"`` choice): one in-process
   :class:`gymnasium.vector.SyncVectorEnv` wrapped by TorchRL's
   :class:`~torchrl.envs.GymWrapper`. Its auto-reset is *disabled*
   (``AutoresetMode.DISABLED``, the mode TorchRL's wrapper prefers): the collector resets
@@ -22,8 +22,10 @@ normaliser's statistics are shared by all copies. How the copies are stepped is 
   last observation and no ``final_obs`` info has to be read and swapped at every step.
   One TensorDict per batched step instead of one per copy: collecting Hopper-v5 with
   our actor and 8 copies ran at ~3,600 frames/s against ~2,500 for a ``SerialEnv``.
-* ``"serial"`` (the ``"auto"`` choice for dm-control): a :class:`~torchrl.envs.SerialEnv`
-  of single envs.
+  dm-control tasks join through ``_DMControlGymnasium``, a gymnasium adapter with the
+  flat observation layout of the serial path (walker-walk TRPO end to end: 2,880 frames/s
+  with 8 copies against 844 for one ``DMControlEnv``).
+* ``"serial"``: a :class:`~torchrl.envs.SerialEnv` of single envs.
 
 Both seed copy ``i`` with the ``i``-th seed of TorchRL's seed chain, so for the same
 seed and actions the two modes produce the same rollouts.
