@@ -205,3 +205,11 @@ def test_sparse_tasks_run_dual_trpo_with_intrinsic_critic_and_warmup(tmp_path, t
     # the target's critic never regresses on intrinsic reward: its keys stay extrinsic
     assert result.agent.loss.target_loss.tensor_keys.reward == "reward"
     assert result.agent.loss.behavior_loss.tensor_keys.reward == "reward"  # A_int comes from its own stream
+
+
+def test_main_job_command_runs_dual_walker(tmp_path):
+    """`python scripts/train.py --config configs/dual_walker.yaml` (the README's main job) at a tiny budget."""
+    proc = run_cli("--config", "configs/dual_walker.yaml", *TINY, f"output_dir={tmp_path / 'dual'}", cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr
+    assert "dual_trpo on Walker2d-v5" in proc.stdout
+    check_run_dir(tmp_path / "dual", "dual_trpo", "Walker2d-v5", iterations=2)
