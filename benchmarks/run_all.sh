@@ -7,11 +7,8 @@ cd "$(dirname "$0")/.."
 export MUJOCO_GL=egl
 CORE="trpo_hopper trpo_walker dual_hopper dual_walker trpo_halfcheetah dual_halfcheetah"
 EXP="trpo_rnd_walker trpo_nrnd_walker trpo_ae_walker trpo_nrnd_hopper trpo_rnd_hopper trpo_ae_hopper"
-# 1. TRPO and Dual TRPO side by side on three tasks, two seeds (issues 3 and 5)
-python benchmarks/learning.py --tag 1M --seeds 0 1 --configs $CORE
-# 2. TRPO-EXP variants (issue 4), one seed
-python benchmarks/learning.py --tag 1M --seeds 0 --configs $EXP
-# 3. more seeds
-python benchmarks/learning.py --tag 1M --seeds 2 --configs $CORE
-python benchmarks/learning.py --tag 1M --seeds 1 2 --configs $EXP \
+# 1. TRPO and Dual TRPO side by side on three tasks, three seeds (issues 3 and 5)
+python benchmarks/learning.py --tag 1M --seeds 0 1 2 --configs $CORE
+# 2. TRPO-EXP variants (issue 4)
+python benchmarks/learning.py --tag 1M --seeds 0 1 2 --configs $EXP \
   trpo_nrnd_halfcheetah trpo_rnd_halfcheetah trpo_ae_halfcheetah
