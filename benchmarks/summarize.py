@@ -18,7 +18,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 LABELS = {"trpo": "TRPO", "trpo_ae": "TRPO-EXP AE", "trpo_rnd": "TRPO-EXP RND", "trpo_nrnd": "TRPO-EXP NRND",
-          "dual": "Dual TRPO (RND)", "ppo": "PPO"}
+          "dual": "Dual TRPO (RND, reward_std)", "ppo": "PPO"}
+TASKS = {"hopper": "Hopper-v5", "walker": "Walker2d-v5", "halfcheetah": "HalfCheetah-v5", "humanoid": "Humanoid-v5"}
 
 
 def split(config: str) -> tuple[str, str]:
@@ -59,7 +60,7 @@ def main() -> None:
             if args.fps:
                 cell += f", {statistics.median(r['summary']['fps'] for r in records):.0f} f/s"
             cells.append(cell)
-        print(f"| {task} | " + " | ".join(cells) + " |")
+        print(f"| {TASKS.get(task, task)} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":
