@@ -151,13 +151,24 @@ def _read_curve(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return np.array(frames), np.array(returns)
 
 
+
+def _with_defaults(config: dict) -> dict:
+    """A run's saved config with the keys added since it was written set to their defaults,
+    so runs of one setting made by different library versions group together."""
+    from curiosity_rl.training.config import ConfigError, config_from_dict, config_to_dict
+
+    try:
+        return config_to_dict(config_from_dict(config))
+    except ConfigError:
+        return config
+
 def load_runs(root: str | Path) -> tuple[list[Run], list[str]]:
     """Every finished run under ``root``, and one line per thing left out (and why)."""
     import yaml
 
     root = Path(root)
     runs, left_out = [], []
-    run_dirs = sorted({p.parent for p in root.rglob("config.yaml")})
+    run_dirs = sorted({p.parent for p in root.rglob("config.yaml")})  # noqa: C414
     for run_dir in run_dirs:
         rel = run_dir.relative_to(root) if run_dir != root else Path(".")
         summary_path = run_dir / "summary.json"
@@ -165,7 +176,7 @@ def load_runs(root: str | Path) -> tuple[list[Run], list[str]]:
             left_out.append(f"`{rel}`: no summary.json (unfinished or crashed)")
             continue
         try:
-            config = yaml.safe_load((run_dir / "config.yaml").read_text()) or {}
+            config = _with_defaults(yaml.safe_load((run_dir / "config.yaml").read_text()) or {})
             summary = json.loads(summary_path.read_text())
             float(summary["final_eval_return_mean"])
         except Exception as exc:  # noqa: BLE001 - any unreadable run is reported, not fatal
