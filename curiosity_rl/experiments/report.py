@@ -85,14 +85,10 @@ class Group:
 
 
 # --------------------------------------------------------------------------- reading
-def _flatten(d: dict, prefix: str = "") -> dict:
-    out = {}
-    for k, v in d.items():
-        if isinstance(v, dict):
-            out.update(_flatten(v, f"{prefix}{k}."))
-        else:
-            out[prefix + k] = v
-    return out
+def _flatten(d: dict) -> dict:
+    from curiosity_rl.training.config import flatten_keys
+
+    return flatten_keys(d)
 
 
 def variant_label(config: dict) -> str:

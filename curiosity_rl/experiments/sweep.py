@@ -141,14 +141,10 @@ def make_trials(grid: list[tuple[str, list[str]]], seeds: list[int], out: str | 
     return trials
 
 
-def _flatten(d: dict, prefix: str = "") -> dict:
-    out = {}
-    for k, v in d.items():
-        if isinstance(v, dict):
-            out.update(_flatten(v, f"{prefix}{k}."))
-        else:
-            out[prefix + k] = v
-    return out
+def _flatten(d: dict) -> dict:
+    from curiosity_rl.training.config import flatten_keys
+
+    return flatten_keys(d)
 
 
 def _check_keys(keys: list[str]) -> None:

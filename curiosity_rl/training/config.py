@@ -66,6 +66,7 @@ __all__ = [
     "load_config",
     "config_from_dict",
     "config_to_dict",
+    "flatten_keys",
     "save_config",
     "default_output_dir",
     "help_text",
@@ -641,6 +642,17 @@ def config_from_dict(data: dict) -> Config:
         0.05
     """
     return _finalise(_build(Config, data))
+
+
+def flatten_keys(d: dict, prefix: str = "") -> dict:
+    """A nested config dict as ``{"group.key": value}`` (the dotted form of overrides)."""
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(flatten_keys(v, f"{prefix}{k}."))
+        else:
+            out[prefix + k] = v
+    return out
 
 
 def config_to_dict(cfg: Config) -> dict:
