@@ -21,6 +21,7 @@ knows about tensordicts or keys.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -216,7 +217,7 @@ def natural_gradient_step(
             set_flat_params(params, old_params + fraction * full_step)
             kl = kl_fn().item()
             improvement = surrogate_fn().item() - surrogate_old
-            if not (torch.isfinite(torch.tensor(kl)) and torch.isfinite(torch.tensor(improvement))):
+            if not (math.isfinite(kl) and math.isfinite(improvement)):
                 reason = "non_finite"
                 continue
             if kl > max_kl:

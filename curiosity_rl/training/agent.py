@@ -15,7 +15,7 @@ Each returns a flat dict of numbers for ``metrics.csv``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDictBase
@@ -176,7 +176,6 @@ class Agent:
     optimizers: dict
     novelty: NoveltyStage | None = None
     iteration: int = 0
-    networks: dict = field(default_factory=dict)
 
     # ------------------------------------------------------------------ state
     def modules(self) -> dict[str, nn.Module]:

@@ -26,7 +26,13 @@ from tqdm import tqdm
 import curiosity_rl
 from curiosity_rl.envs import get_obs_norm, make_env, make_eval_env
 from curiosity_rl.training.agent import Agent, build_agent, metric_columns
-from curiosity_rl.training.checkpoint import load_checkpoint, rng_state, save_checkpoint, set_rng_state
+from curiosity_rl.training.checkpoint import (
+    CheckpointError,
+    load_checkpoint,
+    rng_state,
+    save_checkpoint,
+    set_rng_state,
+)
 from curiosity_rl.training.config import Config, config_to_dict, save_config
 from curiosity_rl.training.evaluation import evaluate
 from curiosity_rl.training.loggers import RunLogger
@@ -100,8 +106,6 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
             if obs_norm is not None:
                 obs_norm.load_state_dict(checkpoint["obs_norm"])
         except (KeyError, RuntimeError, ValueError) as exc:
-            from curiosity_rl.training.checkpoint import CheckpointError
-
             raise CheckpointError(f"checkpoint {run_dir / CHECKPOINT} does not fit this config: {exc}") from None
         agent.iteration = iteration
         frames, wall_time = checkpoint["frames"], checkpoint["wall_time_s"]
