@@ -56,11 +56,12 @@ def main() -> int:
     # seeds outermost: a partial benchmark still has every config side by side
     for seed in args.seeds:
         for name in args.configs:
-            out = results / f"{name}_s{seed}.json"
+            stem = f"{Path(name).name}_s{seed}"  # configs in subfolders (sparse/dual_cartpole) keep flat names
+            out = results / f"{stem}.json"
             if out.exists():
                 print(f"skip {out.name} (done)", flush=True)
                 continue
-            run_dir = ROOT / "runs" / "bench" / args.tag / f"{name}_s{seed}"
+            run_dir = ROOT / "runs" / "bench" / args.tag / stem
             cfg = load_config(str(ROOT / "configs" / f"{name}.yaml"), [
                 f"seed={seed}", f"collector.total_frames={args.frames}", f"output_dir={run_dir}",
                 "logger.progress_bar=false", *args.set,

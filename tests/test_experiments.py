@@ -251,6 +251,40 @@ def test_report_unequal_lengths_missing_seeds(tmp_path):
         _check_png(p)
 
 
+def test_report_success_thresholds(tmp_path):
+    """Sparse-task success: any evaluation (or the final one) >= threshold counts; frames to the
+    first such evaluation per seed; CLI parsing of --success and its one-line error."""
+    from curiosity_rl.experiments.report import build_report, main, parse_success
+
+    # evaluations at 1000, 2000, 3000 frames
+    _fake_run(tmp_path, "trpo_S_s0", "trpo", "S", 0, [0.0, 0.0, 0.0], 0.0)  # never
+    _fake_run(tmp_path, "trpo_S_s1", "trpo", "S", 1, [0.0, 95.0, 10.0], 10.0)  # once, at 2000, then forgets
+    _fake_run(tmp_path, "dual_S_s0", "dual_trpo", "S", 0, [91.0, 95.0, 99.0], 99.0)  # from the first evaluation
+    _fake_run(tmp_path, "dual_S_s1", "dual_trpo", "S", 1, [0.0, 50.0, 80.0], 90.0)  # only the final evaluation
+    _fake_run(tmp_path, "trpo_D_s0", "trpo", "D", 0, [5.0, 6.0, 7.0], 7.0)  # a dense task: no threshold
+    result = build_report(tmp_path, tmp_path / "out", reps=500, curve_reps=100, success={"S": 90, "nope": 1})
+    rows = {(r["task"], r["algorithm"]): r for r in result["rows"]}
+    trpo, dual = rows[("S", "TRPO")], rows[("S", "Dual TRPO (RND)")]
+    assert (trpo["n_success"], trpo["success_rate"], trpo["frames_to_success"]) == (1, 0.5, "- 2000")
+    assert trpo["median_frames_to_success"] == 2000
+    assert (dual["n_success"], dual["success_rate"], dual["frames_to_success"]) == (2, 1.0, "1000 3000")
+    assert "success_rate" not in rows[("D", "TRPO")]
+    md = result["md"].read_text()
+    assert "| S | 90 | TRPO | 1 of 2 | 2,000 | - 2000 |" in md
+    assert "| S | 90 | Dual TRPO (RND) | 2 of 2 | 2,000 | 1000 3000 |" in md
+    assert "--success nope: no run on this task" in "\n".join(result["left_out"])
+    csv_rows = {(r["task"], r["algorithm"]): r for r in _read_csv(tmp_path / "out" / "report.csv")}
+    assert csv_rows[("S", "TRPO")]["success_rate"] == "0.5" and csv_rows[("D", "TRPO")]["success_rate"] == ""
+    _check_png(tmp_path / "out" / "curves_S.png")
+
+    assert parse_success(["cartpole-swingup_sparse=600", "MountainCarContinuous-v0=90"]) == {
+        "cartpole-swingup_sparse": 600.0, "MountainCarContinuous-v0": 90.0}
+    with pytest.raises(ValueError, match="expected TASK=THRESHOLD"):
+        parse_success(["cartpole"])
+    assert main([str(tmp_path), "--out", str(tmp_path / "o2"), "--success", "S=abc"]) == 2
+    assert not (tmp_path / "o2").exists()
+
+
 # --------------------------------------------------------------------------- evaluate + video
 def test_evaluate_with_video(sweep, tmp_path):
     import imageio.v2 as imageio

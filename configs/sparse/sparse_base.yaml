@@ -14,3 +14,7 @@ novelty:
   warmup_frames: 10000
 collector:
   total_frames: 500000
+# Successes are counted at evaluations (5 deterministic episodes of the target policy): every 25k
+# frames, finer than the dense tasks' 50k, so "frames to first success" has a useful resolution.
+eval:
+  every_frames: 25000

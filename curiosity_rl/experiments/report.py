@@ -21,6 +21,12 @@ mean return):
 * an aggregate over tasks: IQM of per-task min-max normalised scores (0 = the lowest, 1 = the
   highest evaluation return seen on that task in any run at any point), stratified over tasks.
 
+Success thresholds (``success={task: threshold}``, ``--success TASK=THRESHOLD`` on the command
+line, for sparse-reward tasks): per task x algorithm, the fraction of seeds whose evaluation
+return ever reached the threshold (any evaluation during training or the final one) and each
+successful seed's frames to its first success; the threshold is drawn dashed on that task's
+curve plot.
+
 Learning curves: the mean over seeds of the evaluation return against environment frames,
 with a 95% stratified-bootstrap CI band of that mean; the TRPO baseline is dotted (the
 report's Figure 6.3). Left out, and listed in ``report.md``: runs without ``summary.json``
@@ -42,7 +48,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Run", "Group", "load_runs", "group_runs", "variant_label", "build_report", "main"]
+__all__ = ["Run", "Group", "load_runs", "group_runs", "variant_label", "first_success", "parse_success",
+           "build_report", "main"]
 
 _ORDER = ["TRPO", "TRPO-EXP AE", "TRPO-EXP RND", "TRPO-EXP NRND", "Dual TRPO (RND)", "Dual TRPO (AE)", "PPO"]
 _BASELINE = "TRPO"
@@ -295,7 +302,7 @@ def _style(label: str, index: int) -> dict:
 
 
 def _plot(curves: list[tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]], title: str,
-          ylabel: str, path: Path) -> None:
+          ylabel: str, path: Path, threshold: float | None = None) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -308,6 +315,8 @@ def _plot(curves: list[tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray
         ax.plot(x, mean, label=f"{label} (n={n})", marker="o" if len(x) == 1 else None, **style)
         if n > 1:
             ax.fill_between(x, lo, hi, color=style["color"], alpha=0.15 if label == _BASELINE else 0.2, linewidth=0)
+    if threshold is not None:
+        ax.axhline(threshold, color="grey", linestyle="--", linewidth=1.2, label=f"success threshold ({threshold:g})")
     ax.set_title(title, fontsize=12)
     ax.set_xlabel("environment frames (steps)")
     ax.set_ylabel(ylabel)
@@ -331,15 +340,46 @@ def _fmt(x: float | None, digits: int = 1) -> str:
     return f"{x:,.{digits}f}"
 
 
+def first_success(run: Run, threshold: float) -> int | None:
+    """Frames at the first evaluation whose mean return is >= ``threshold`` (the final
+    evaluation counts, at the run's last frame); None if the run never got there."""
+    frames, returns = run.curve
+    hits = np.nonzero(np.asarray(returns) >= threshold)[0]
+    if len(hits):
+        return int(frames[hits[0]])
+    if run.final >= threshold:
+        return int(run.summary.get("frames", frames[-1] if len(frames) else 0))
+    return None
+
+
+def parse_success(items: list[str]) -> dict[str, float]:
+    """``["cartpole-swingup_sparse=600", ...]`` -> ``{"cartpole-swingup_sparse": 600.0}``."""
+    out = {}
+    for item in items:
+        task, sep, value = item.rpartition("=")
+        try:
+            if not sep or not task:
+                raise ValueError
+            out[task] = float(value)
+        except ValueError:
+            raise ValueError(f"--success {item!r}: expected TASK=THRESHOLD, e.g. cartpole-swingup_sparse=600") from None
+    return out
+
+
 def build_report(root: str | Path, out: str | Path | None = None, reps: int = 50_000,
-                 curve_reps: int = 2_000) -> dict:
+                 curve_reps: int = 2_000, success: dict[str, float] | None = None) -> dict:
     """Write ``report.md``, ``report.csv`` and PNGs into ``out`` (default ``root``).
+
+    ``success`` maps a task to its success threshold (sparse-reward tasks): the rows gain
+    ``success_threshold``, ``success_rate``, ``n_success`` and ``frames_to_success`` (per seed,
+    "-" for a seed that never succeeded) and report.md a success table.
 
     Returns ``{"rows": [...csv rows as dicts...], "left_out": [...], "pngs": [...], "md": path, "csv": path}``.
     """
     root = Path(root)
     out = Path(out) if out is not None else root
     out.mkdir(parents=True, exist_ok=True)
+    success = dict(success or {})
     runs, left_out = load_runs(root)
     if not runs:
         raise FileNotFoundError(f"no finished run (a folder with config.yaml and summary.json) under {root}")
@@ -371,7 +411,17 @@ def build_report(root: str | Path, out: str | Path | None = None, reps: int = 50
                 "improvement_over_trpo_pct": improvement,
                 "eval_episodes": int(min(r.summary.get("final_eval_episodes", 0) for r in g.runs)),
             })
+            if task in success:
+                firsts = [first_success(r, success[task]) for r in g.runs]
+                hit = [f for f in firsts if f is not None]
+                rows[-1].update({
+                    "success_threshold": success[task], "n_success": len(hit), "success_rate": len(hit) / len(firsts),
+                    "frames_to_success": " ".join("-" if f is None else str(f) for f in firsts),
+                    "median_frames_to_success": float(np.median(hit)) if hit else None,
+                })
     seed_counts = {(r["task"], r["algorithm"]): r["n_seeds"] for r in rows}
+    for task in sorted(set(success) - set(tasks)):
+        notes.append(f"--success {task}: no run on this task")
     for algo in algos:
         counts = [seed_counts.get((t, algo)) for t in tasks]
         if any(c is None for c in counts):
@@ -426,7 +476,7 @@ def build_report(root: str | Path, out: str | Path | None = None, reps: int = 50
         if curves:
             path = out / f"curves_{_safe_name(task)}.png"
             _plot(curves, f"{task}: deterministic evaluation return (mean, 95% CI over seeds)",
-                  "episode return (extrinsic reward)", path)
+                  "episode return (extrinsic reward)", path, threshold=success.get(task))
             pngs.append(path)
     agg_curves = []
     for algo in algos:
@@ -454,13 +504,15 @@ def build_report(root: str | Path, out: str | Path | None = None, reps: int = 50
     csv_path = out / "report.csv"
     columns = ["task", "algorithm", "n_seeds", "seeds", "frames", "eval_episodes", "mean", "std", "iqm",
                "iqm_ci_low", "iqm_ci_high", "improvement_over_trpo_pct"]
+    if success:
+        columns += ["success_threshold", "n_success", "success_rate", "median_frames_to_success", "frames_to_success"]
     with open(csv_path, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
         for r in rows:
             writer.writerow({k: ("" if isinstance(v, float) and not math.isfinite(v) else
                                  "" if v is None else (round(v, 4) if isinstance(v, float) else v))
-                             for k, v in ((c, r[c]) for c in columns)})
+                             for k, v in ((c, r.get(c)) for c in columns)})
 
     # ---- report.md
     by = {(r["task"], r["algorithm"]): r for r in rows}
@@ -484,6 +536,17 @@ def build_report(root: str | Path, out: str | Path | None = None, reps: int = 50
         lines.append(f"| {r['task']} | {r['algorithm']} | {r['seeds']} ({r['n_seeds']}) | {r['frames']:,} | "
                      f"{_fmt(r['mean'])} ± {_fmt(r['std'])} | {_fmt(r['iqm'])} [{_fmt(r['iqm_ci_low'])}, "
                      f"{_fmt(r['iqm_ci_high'])}] |")
+    if success:
+        lines += ["", "## Success on sparse-reward tasks", "",
+                  "A seed succeeds when any deterministic evaluation (during training or the final one) reaches the "
+                  "task's threshold; frames to first success are per seed in seed order (- = never).", "",
+                  "| task | threshold | algorithm | seeds succeeded | median frames to success | frames to first success |",
+                  "| --- | --- | --- | --- | --- | --- |"]
+        for r in rows:
+            if "success_threshold" in r:
+                med = r["median_frames_to_success"]
+                lines.append(f"| {r['task']} | {r['success_threshold']:g} | {r['algorithm']} | {r['n_success']} of "
+                             f"{r['n_seeds']} | {'—' if med is None else f'{med:,.0f}'} | {r['frames_to_success']} |")
     lines += ["", "## Aggregate over tasks", "",
               "IQM of min-max normalised final scores (per task, 0 = the lowest and 1 = the highest evaluation "
               "return seen on it in any run), 95% CI stratified over tasks.", "",
@@ -516,12 +579,20 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default=None, help="where to write report.md/csv and PNGs (default: ROOT)")
     p.add_argument("--reps", type=int, default=50_000, help="bootstrap replications for the IQM CIs (default 50000)")
     p.add_argument("--curve-reps", type=int, default=2_000, help="bootstrap replications per curve point (default 2000)")
+    p.add_argument("--success", nargs="*", default=[], metavar="TASK=THRESHOLD",
+                   help="success thresholds of sparse-reward tasks, e.g. cartpole-swingup_sparse=600 "
+                        "MountainCarContinuous-v0=90: adds success rate and frames to first success")
     args = p.parse_args(argv)
+    try:
+        success = parse_success(args.success)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     if not Path(args.root).is_dir():
         print(f"error: {args.root}: not a directory", file=sys.stderr)
         return 2
     try:
-        result = build_report(args.root, args.out, reps=args.reps, curve_reps=args.curve_reps)
+        result = build_report(args.root, args.out, reps=args.reps, curve_reps=args.curve_reps, success=success)
     except FileNotFoundError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Issue 8's sparse-reward benchmark: TRPO, TRPO-EXP (RND) and Dual TRPO (RND) on
+# cartpole-swingup_sparse and MountainCarContinuous-v0, 500k frames, seeds 0-3, configs in
+# configs/sparse/. Safe to rerun (finished runs are skipped, interrupted ones resume).
+# Per-run JSON: benchmarks/results/learning/sparse_500k/; run dirs: runs/bench/sparse_500k/.
+# Table and plots: python scripts/report.py runs/bench/sparse_500k --out benchmarks/results/report_sparse \
+#   --success cartpole-swingup_sparse=600 MountainCarContinuous-v0=90
+set -u
+cd "$(dirname "$0")/.."
+. .venv/bin/activate
+export MUJOCO_GL=egl
+CONFIGS="sparse/trpo_cartpole sparse/trpo_rnd_cartpole sparse/dual_cartpole
+sparse/trpo_mountaincar sparse/trpo_rnd_mountaincar sparse/dual_mountaincar"
+python benchmarks/learning.py --tag sparse_500k --frames 500000 --seeds 0 1 2 3 --configs $CONFIGS
