@@ -37,6 +37,7 @@ def check_run_dir(run_dir, algorithm, env_name, iterations, frames_per_batch=256
         assert float(r["fps"]) > 0 and float(r["wall_time_s"]) > 0
         assert 0 <= float(r["kl"]) <= cfg.trpo.max_kl + 1e-6
         assert float(r["value_loss"]) >= 0
+        assert 50 < float(r["rss_mb"]) < 24 * 1024  # MiB: a torch process, less than the machine
     assert rows[-1]["eval_return"] != ""
     ckpt = load_checkpoint(run_dir / "checkpoints" / "last.pt", algorithm=algorithm, env=env_name)
     assert ckpt["frames"] == iterations * frames_per_batch and ckpt["iteration"] == iterations
@@ -45,6 +46,7 @@ def check_run_dir(run_dir, algorithm, env_name, iterations, frames_per_batch=256
                 "final_eval_return_std", "final_eval_episodes"):
         assert key in summary
     assert summary["frames"] == iterations * frames_per_batch
+    assert summary["peak_rss_mb"] >= max(float(r["rss_mb"]) for r in rows) - 1.0  # the peak bounds every sample
     assert summary["final_eval_return_mean"] == pytest.approx(float(rows[-1]["eval_return"]), rel=1e-5)
     assert not list(run_dir.rglob("*.tmp"))
     return rows, summary

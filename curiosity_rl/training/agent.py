@@ -39,7 +39,7 @@ DUAL_COLUMNS = [
 
 def metric_columns(algorithm: str) -> list[str]:
     """The columns of ``metrics.csv`` for ``algorithm`` (fixed for the whole run)."""
-    columns = ["iteration", "frames", "wall_time_s", "fps", "train_return", "train_episodes",
+    columns = ["iteration", "frames", "wall_time_s", "fps", "rss_mb", "train_return", "train_episodes",
                "eval_return", "eval_return_std"]
     columns += TRUST_REGION_COLUMNS if algorithm != "ppo" else ["kl", "clip_fraction"]
     columns += ["value_loss", "explained_variance", "entropy"]

@@ -36,7 +36,7 @@ from curiosity_rl.training.checkpoint import (
 from curiosity_rl.training.config import Config, config_to_dict, save_config
 from curiosity_rl.training.evaluation import evaluate
 from curiosity_rl.training.loggers import RunLogger
-from curiosity_rl.training.metrics import MetricsWriter
+from curiosity_rl.training.metrics import MetricsWriter, peak_resident_memory_mb, resident_memory_mb
 
 __all__ = ["train", "TrainResult", "RunExistsError", "CHECKPOINT"]
 
@@ -155,7 +155,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
             now = time.perf_counter()
             wall_time += now - tick
             row.update(iteration=iteration, frames=frames, wall_time_s=round(wall_time, 3),
-                       fps=round(batch.numel() / (now - tick), 1))
+                       fps=round(batch.numel() / (now - tick), 1), rss_mb=round(resident_memory_mb(), 1))
             row["train_return"], row["train_episodes"] = _finished_episode_return(batch)
             # ---- evaluate (deterministic target policy, extrinsic reward)
             if frames >= next_eval or iteration == total_iterations:
@@ -187,6 +187,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
         "warmup_frames": cfg.novelty.warmup_frames,
         "wall_time_s": round(wall_time, 3),
         "fps": round(frames / wall_time, 1) if wall_time > 0 else None,
+        "peak_rss_mb": round(peak_resident_memory_mb(), 1),
         "final_eval_return_mean": last_eval["mean"],
         "final_eval_return_std": last_eval["std"],
         "final_eval_episodes": len(last_eval["returns"]),

@@ -1,12 +1,32 @@
-"""metrics.csv: one row per iteration, safe to resume."""
+"""metrics.csv: one row per iteration, safe to resume; the process's memory use."""
 from __future__ import annotations
 
 import csv
 import math
 import os
+import resource
+import sys
 from pathlib import Path
 
-__all__ = ["MetricsWriter"]
+__all__ = ["MetricsWriter", "resident_memory_mb", "peak_resident_memory_mb"]
+
+
+def resident_memory_mb() -> float:
+    """The process's current resident set size (RSS) in MiB, from ``/proc/self/statm`` on
+    Linux; elsewhere the peak RSS so far (``getrusage``), the closest portable figure."""
+    try:
+        with open("/proc/self/statm") as f:
+            pages = int(f.read().split()[1])
+        return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
+    except (OSError, ValueError, IndexError):
+        return peak_resident_memory_mb()
+
+
+def peak_resident_memory_mb() -> float:
+    """The process's peak RSS in MiB (``getrusage(RUSAGE_SELF).ru_maxrss``: KiB on Linux,
+    bytes on macOS). Process-wide: several runs in one process share it."""
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / 2**20 if sys.platform == "darwin" else peak / 2**10
 
 
 class MetricsWriter:
@@ -14,7 +34,9 @@ class MetricsWriter:
 
     On resume, ``keep_rows`` is the number of rows the checkpoint accounts for: rows
     written after that checkpoint (by a run that was then killed) are dropped, so the
-    resumed run rewrites them once and the file stays contiguous.
+    resumed run rewrites them once and the file stays contiguous. A file started by an
+    older version whose header lacks some of ``columns`` keeps its header; those columns
+    are then not written (any other mismatch is an error).
     """
 
     def __init__(self, path: str | os.PathLike, columns: list[str], keep_rows: int | None = None):
@@ -28,7 +50,10 @@ class MetricsWriter:
                 rows = list(csv.reader(f))
             header, body = rows[0], rows[1:]
             if header != self.columns:
-                raise ValueError(f"{self.path} has columns {header}, expected {self.columns}")
+                if set(header) - set(self.columns) or [c for c in self.columns if c in header] != header:
+                    raise ValueError(f"{self.path} has columns {header}, expected {self.columns}")
+                self._dropped = set(self.columns) - set(header)  # an older run's file: keep its header
+                self.columns = header
             tmp = self.path.with_name(self.path.name + ".tmp")
             with open(tmp, "w", newline="") as f:
                 writer = csv.writer(f)
@@ -36,8 +61,10 @@ class MetricsWriter:
                 writer.writerows(body[:keep_rows])
             os.replace(tmp, self.path)
 
+    _dropped: set = frozenset()
+
     def write(self, row: dict) -> None:
-        unknown = set(row) - set(self.columns)
+        unknown = set(row) - set(self.columns) - self._dropped
         if unknown:
             raise KeyError(f"metrics row has unknown columns {sorted(unknown)}")
         values = []

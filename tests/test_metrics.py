@@ -1,0 +1,49 @@
+"""metrics.csv writing and resume, and the memory figures logged with it."""
+import csv
+
+import numpy as np
+import pytest
+
+from curiosity_rl.training.metrics import MetricsWriter, peak_resident_memory_mb, resident_memory_mb
+
+
+def _read(path):
+    with open(path, newline="") as f:
+        return list(csv.reader(f))
+
+
+def test_resume_drops_rows_after_the_checkpoint(tmp_path):
+    path = tmp_path / "metrics.csv"
+    w = MetricsWriter(path, ["iteration", "x"])
+    for i in range(1, 6):
+        w.write({"iteration": i, "x": float(i) if i != 3 else float("nan")})
+    assert _read(path)[3] == ["3", ""]  # non-finite values are written empty
+    MetricsWriter(path, ["iteration", "x"], keep_rows=2).write({"iteration": 3, "x": 30.0})
+    assert _read(path) == [["iteration", "x"], ["1", "1.0"], ["2", "2.0"], ["3", "30.0"]]
+    with pytest.raises(KeyError, match="unknown columns"):
+        MetricsWriter(path, ["iteration", "x"], keep_rows=3).write({"iteration": 4, "y": 1})
+
+
+def test_resume_of_an_older_file_keeps_its_header(tmp_path):
+    """A run begun before a column was added (here rss_mb) resumes with its own header."""
+    path = tmp_path / "metrics.csv"
+    MetricsWriter(path, ["iteration", "fps"]).write({"iteration": 1, "fps": 10.0})
+    w = MetricsWriter(path, ["iteration", "fps", "rss_mb"], keep_rows=1)
+    w.write({"iteration": 2, "fps": 11.0, "rss_mb": 600.0})
+    assert _read(path) == [["iteration", "fps"], ["1", "10.0"], ["2", "11.0"]]
+    with pytest.raises(KeyError):
+        w.write({"iteration": 3, "bogus": 1})
+    # a file with a column the run does not know, or reordered columns, is refused
+    with pytest.raises(ValueError, match="has columns"):
+        MetricsWriter(path, ["iteration"], keep_rows=1)
+    with pytest.raises(ValueError, match="has columns"):
+        MetricsWriter(path, ["fps", "iteration", "rss_mb"], keep_rows=1)
+
+
+def test_resident_memory_follows_an_allocation():
+    before = resident_memory_mb()
+    block = np.ones(64 * 2**20 // 8)  # 64 MiB, touched
+    during = resident_memory_mb()
+    assert during - before > 48
+    assert peak_resident_memory_mb() >= during - 1
+    del block
