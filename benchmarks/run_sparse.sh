@@ -11,4 +11,4 @@ cd "$(dirname "$0")/.."
 export MUJOCO_GL=egl
 CONFIGS="sparse/trpo_cartpole sparse/trpo_rnd_cartpole sparse/dual_cartpole
 sparse/trpo_mountaincar sparse/trpo_rnd_mountaincar sparse/dual_mountaincar"
-python benchmarks/learning.py --tag sparse_500k --frames 500000 --seeds 0 1 2 3 --configs $CONFIGS
+python benchmarks/learning.py --tag sparse_500k --frames 500000 --seeds ${SEEDS:-0 1 2 3} --configs $CONFIGS

@@ -46,6 +46,7 @@ def check_run_dir(run_dir, algorithm, env_name, iterations, frames_per_batch=256
                 "final_eval_return_std", "final_eval_episodes"):
         assert key in summary
     assert summary["frames"] == iterations * frames_per_batch
+    assert len(summary["final_eval_lengths"]) == summary["final_eval_episodes"]
     assert summary["peak_rss_mb"] >= max(float(r["rss_mb"]) for r in rows) - 1.0  # the peak bounds every sample
     assert summary["final_eval_return_mean"] == pytest.approx(float(rows[-1]["eval_return"]), rel=1e-5)
     assert not list(run_dir.rglob("*.tmp"))

@@ -192,6 +192,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
         "final_eval_return_std": last_eval["std"],
         "final_eval_episodes": len(last_eval["returns"]),
         "final_eval_returns": last_eval["returns"],
+        "final_eval_lengths": last_eval["lengths"],
         "curiosity_rl_version": curiosity_rl.__version__,
     }
     tmp = run_dir / "summary.json.tmp"
