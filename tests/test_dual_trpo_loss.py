@@ -188,8 +188,19 @@ def test_sync_every_triggers_exactly_and_copies_exactly():
             assert torch.equal(p, q) and p is not q
 
 
+def test_sync_every_none_never_syncs_on_a_schedule():
+    loss = make_dual(sync_every=None)
+    td = collect(loss.behavior_actor)
+    with torch.no_grad():
+        loss.target_actor.module[0].module.log_std.add_(1.0)  # a large KL(π||μ)
+    assert not any(bool(loss.synchronize(td)["synced"]) for _ in range(25))
+    assert int(loss.num_syncs) == 0 and int(loss.iteration) == 25
+    with pytest.raises(ValueError, match="sync_every"):
+        make_dual(sync_every=0)
+
+
 def test_sync_kl_triggers_when_policies_drift():
-    loss = make_dual(sync_every=1000, sync_kl=0.05)
+    loss = make_dual(sync_every=None, sync_kl=0.05)
     td = collect(loss.behavior_actor)
     assert not bool(loss.synchronize(td)["synced"])  # equal policies: KL 0
     with torch.no_grad():

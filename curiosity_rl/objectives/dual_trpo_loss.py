@@ -75,7 +75,10 @@ class DualTRPOLoss(LossModule):
             the surrogate already importance-weights).
         vtrace_rho_thresh, vtrace_c_thresh: ρ̄ and c̄ of V-trace (default 1, 1).
         sync_every: copy the target's actor and critic into the behaviour's every this many
-            iterations (Algorithm 4 line 17). Default 10.
+            iterations (Algorithm 4 line 17). Default 10. ``None``: no schedule, so the
+            behaviour keeps what it learned (sync only on ``sync_kl``, or never); for
+            sparse rewards, where the target has nothing to learn from until the
+            behaviour finds a reward and every scheduled sync resets the exploration.
         sync_kl: if set, also synchronise when the mean KL(π || μ) on the batch exceeds it
             (the report's proposed future work, bounding the importance-weight variance).
         sync_at_start: copy target into behaviour at construction so both start equal.
@@ -155,14 +158,14 @@ class DualTRPOLoss(LossModule):
         target_value_estimator: str = "gae",
         vtrace_rho_thresh: float = 1.0,
         vtrace_c_thresh: float = 1.0,
-        sync_every: int = 10,
+        sync_every: int | None = 10,
         sync_kl: float | None = None,
         sync_at_start: bool = True,
     ):
         if target_value_estimator not in ("gae", "vtrace"):
             raise ValueError(f"target_value_estimator must be 'gae' or 'vtrace', got {target_value_estimator!r}")
-        if sync_every < 1:
-            raise ValueError(f"sync_every must be >= 1, got {sync_every}")
+        if sync_every is not None and sync_every < 1:
+            raise ValueError(f"sync_every must be >= 1 or None, got {sync_every}")
         if sync_kl is not None and not sync_kl > 0:
             raise ValueError(f"sync_kl must be > 0 or None, got {sync_kl}")
         for name, a, b in (("actor", behavior_actor, target_actor), ("critic", behavior_critic, target_critic)):
@@ -192,7 +195,7 @@ class DualTRPOLoss(LossModule):
         self.target_value_estimator = target_value_estimator
         self.vtrace_rho_thresh = float(vtrace_rho_thresh)
         self.vtrace_c_thresh = float(vtrace_c_thresh)
-        self.sync_every = int(sync_every)
+        self.sync_every = None if sync_every is None else int(sync_every)
         self.sync_kl = sync_kl
         self.register_buffer("iteration", torch.zeros((), dtype=torch.long))
         self.register_buffer("num_syncs", torch.zeros((), dtype=torch.long))
@@ -380,14 +383,14 @@ class DualTRPOLoss(LossModule):
     def synchronize(self, tensordict: TensorDictBase | None = None) -> TensorDictBase:
         """End an iteration: count it, and synchronise if due.
 
-        A sync happens when the iteration count is a multiple of ``sync_every``, or when
+        A sync happens when the iteration count is a multiple of ``sync_every`` (if set), or when
         ``sync_kl`` is set and the mean KL(π || μ) on ``tensordict``'s states exceeds it.
         Returns ``synced`` (bool), ``kl_target_behavior`` (before any sync; NaN if no
         batch was given) and ``iteration``.
         """
         self.iteration += 1
         kl = self.kl_target_behavior(tensordict) if tensordict is not None else torch.tensor(float("nan"))
-        due = int(self.iteration) % self.sync_every == 0
+        due = self.sync_every is not None and int(self.iteration) % self.sync_every == 0
         if self.sync_kl is not None and tensordict is not None and kl.item() > self.sync_kl:
             due = True
         if due:

@@ -199,8 +199,8 @@ class NoveltyConfig:
 class DualConfig:
     """Dual TRPO: an exploration policy collects, a target policy learns off-policy."""
 
-    sync_every: int = _f(10, "copy the target policy into the exploration policy every this many "
-                         "iterations (>= 1)", ge=1)
+    sync_every: int | None = _f(10, "copy the target policy into the exploration policy every this many "
+                                "iterations (>= 1); null = no schedule (sync only on sync_kl, or never)", ge=1)
     sync_kl: float | None = _f(None, "also sync when the mean KL(target || exploration) on the batch "
                                "exceeds this; null = sync on the sync_every schedule only", gt=0)
     is_clip: float | None = _f(None, "truncation c of the target's importance ratio, min(pi/mu, c); "
