@@ -270,8 +270,14 @@ def test_report_success_thresholds(tmp_path):
     assert (dual["n_success"], dual["success_rate"], dual["frames_to_success"]) == (2, 1.0, "1000 3000")
     assert "success_rate" not in rows[("D", "TRPO")]
     md = result["md"].read_text()
-    assert "| S | 90 | TRPO | 1 of 2 | 2,000 | - 2000 |" in md
-    assert "| S | 90 | Dual TRPO (RND) | 2 of 2 | 2,000 | 1000 3000 |" in md
+    # the fake runs' training episodes return half the evaluation's: never 90
+    assert trpo["n_train_success"] == 0 and dual["n_train_success"] == 0
+    assert "| S | 90 | TRPO | 1 of 2 | 2,000 | - 2000 | 0 of 2 |" in md
+    assert "| S | 90 | Dual TRPO (RND) | 2 of 2 | 2,000 | 1000 3000 | 0 of 2 |" in md
+    low = build_report(tmp_path, tmp_path / "out2", reps=500, curve_reps=100, success={"S": 40})
+    low_rows = {(r["task"], r["algorithm"]): r for r in low["rows"]}
+    assert low_rows[("S", "TRPO")]["n_train_success"] == 1  # trpo_S_s1's 95/2 = 47.5 at 2000 frames
+    assert low_rows[("S", "Dual TRPO (RND)")]["n_train_success"] == 2  # dual_S_s1: 80/2 = 40 at 3000 frames
     assert "--success nope: no run on this task" in "\n".join(result["left_out"])
     csv_rows = {(r["task"], r["algorithm"]): r for r in _read_csv(tmp_path / "out" / "report.csv")}
     assert csv_rows[("S", "TRPO")]["success_rate"] == "0.5" and csv_rows[("D", "TRPO")]["success_rate"] == ""

@@ -48,7 +48,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Run", "Group", "load_runs", "group_runs", "variant_label", "first_success", "parse_success",
+__all__ = ["Run", "Group", "load_runs", "group_runs", "variant_label", "first_success", "first_train_success", "parse_success",
            "build_report", "main"]
 
 _ORDER = ["TRPO", "TRPO-EXP AE", "TRPO-EXP RND", "TRPO-EXP NRND", "Dual TRPO (RND)", "Dual TRPO (AE)", "PPO"]
@@ -66,6 +66,9 @@ class Run:
     config: dict
     summary: dict
     curve: tuple[np.ndarray, np.ndarray]  # (frames, eval_return) at the evaluations
+    # (frames, train_return): mean return of the training episodes that ended in each
+    # iteration -- the collecting policy, i.e. the exploration policy of Dual TRPO
+    train_curve: tuple[np.ndarray, np.ndarray] = (np.array([]), np.array([]))
 
     @property
     def task(self) -> str:
@@ -143,11 +146,11 @@ def _relevant(config: dict) -> dict:
     return out
 
 
-def _read_curve(path: Path) -> tuple[np.ndarray, np.ndarray]:
+def _read_curve(path: Path, column: str = "eval_return") -> tuple[np.ndarray, np.ndarray]:
     frames, returns = [], []
     with open(path, newline="") as fh:
         for row in csv.DictReader(fh):
-            value = row.get("eval_return", "")
+            value = row.get(column, "")
             if value not in ("", None):
                 frames.append(float(row["frames"]))
                 returns.append(float(value))
@@ -185,15 +188,16 @@ def load_runs(root: str | Path) -> tuple[list[Run], list[str]]:
         except Exception as exc:  # noqa: BLE001 - any unreadable run is reported, not fatal
             left_out.append(f"`{rel}`: unreadable config.yaml or summary.json ({type(exc).__name__}: {exc})")
             continue
-        curve = (np.array([]), np.array([]))
+        curve = train_curve = (np.array([]), np.array([]))
         if (run_dir / "metrics.csv").is_file():
             try:
                 curve = _read_curve(run_dir / "metrics.csv")
+                train_curve = _read_curve(run_dir / "metrics.csv", "train_return")
             except Exception as exc:  # noqa: BLE001
                 left_out.append(f"`{rel}`: metrics.csv unreadable ({type(exc).__name__}); final score kept, no curve")
         else:
             left_out.append(f"`{rel}`: no metrics.csv; final score kept, no curve")
-        runs.append(Run(run_dir, config, summary, curve))
+        runs.append(Run(run_dir, config, summary, curve, train_curve))
     for log in sorted(root.rglob("train.log")):
         if not (log.parent / "config.yaml").is_file():
             lines = [ln.strip() for ln in log.read_text(errors="replace").splitlines() if ln.strip()]
@@ -352,6 +356,14 @@ def first_success(run: Run, threshold: float) -> int | None:
     return None
 
 
+def first_train_success(run: Run, threshold: float) -> int | None:
+    """Frames at the end of the first iteration whose finished training episodes (the
+    collecting policy's, stochastic, extrinsic return) averaged >= ``threshold``; None if none."""
+    frames, returns = run.train_curve
+    hits = np.nonzero(np.asarray(returns) >= threshold)[0]
+    return int(frames[hits[0]]) if len(hits) else None
+
+
 def parse_success(items: list[str]) -> dict[str, float]:
     """``["cartpole-swingup_sparse=600", ...]`` -> ``{"cartpole-swingup_sparse": 600.0}``."""
     out = {}
@@ -418,6 +430,7 @@ def build_report(root: str | Path, out: str | Path | None = None, reps: int = 50
                     "success_threshold": success[task], "n_success": len(hit), "success_rate": len(hit) / len(firsts),
                     "frames_to_success": " ".join("-" if f is None else str(f) for f in firsts),
                     "median_frames_to_success": float(np.median(hit)) if hit else None,
+                    "n_train_success": sum(first_train_success(r, success[task]) is not None for r in g.runs),
                 })
     seed_counts = {(r["task"], r["algorithm"]): r["n_seeds"] for r in rows}
     for task in sorted(set(success) - set(tasks)):
@@ -505,7 +518,8 @@ def build_report(root: str | Path, out: str | Path | None = None, reps: int = 50
     columns = ["task", "algorithm", "n_seeds", "seeds", "frames", "eval_episodes", "mean", "std", "iqm",
                "iqm_ci_low", "iqm_ci_high", "improvement_over_trpo_pct"]
     if success:
-        columns += ["success_threshold", "n_success", "success_rate", "median_frames_to_success", "frames_to_success"]
+        columns += ["success_threshold", "n_success", "success_rate", "median_frames_to_success", "frames_to_success",
+                    "n_train_success"]
     with open(csv_path, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
@@ -539,14 +553,18 @@ def build_report(root: str | Path, out: str | Path | None = None, reps: int = 50
     if success:
         lines += ["", "## Success on sparse-reward tasks", "",
                   "A seed succeeds when any deterministic evaluation (during training or the final one) reaches the "
-                  "task's threshold; frames to first success are per seed in seed order (- = never).", "",
-                  "| task | threshold | algorithm | seeds succeeded | median frames to success | frames to first success |",
-                  "| --- | --- | --- | --- | --- | --- |"]
+                  "task's threshold; frames to first success are per seed in seed order (- = never). The last "
+                  "column counts seeds whose *training* episodes (the collecting policy, sampling its actions; "
+                  "Dual TRPO's exploration policy) ever averaged the threshold within one iteration.", "",
+                  "| task | threshold | algorithm | seeds succeeded | median frames to success | frames to first success "
+                  "| seeds whose training episodes reached it |",
+                  "| --- | --- | --- | --- | --- | --- | --- |"]
         for r in rows:
             if "success_threshold" in r:
                 med = r["median_frames_to_success"]
                 lines.append(f"| {r['task']} | {r['success_threshold']:g} | {r['algorithm']} | {r['n_success']} of "
-                             f"{r['n_seeds']} | {'—' if med is None else f'{med:,.0f}'} | {r['frames_to_success']} |")
+                             f"{r['n_seeds']} | {'—' if med is None else f'{med:,.0f}'} | {r['frames_to_success']} | "
+                             f"{r['n_train_success']} of {r['n_seeds']} |")
     lines += ["", "## Aggregate over tasks", "",
               "IQM of min-max normalised final scores (per task, 0 = the lowest and 1 = the highest evaluation "
               "return seen on it in any run), 95% CI stratified over tasks.", "",
