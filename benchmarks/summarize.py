@@ -4,6 +4,7 @@
     python benchmarks/summarize.py 1M          # per task x algorithm: seeds, median, mean ± std
     python benchmarks/summarize.py 1M --fps    # also the training frames/s
     python benchmarks/summarize.py 1M --last 3 # score = mean of the last 3 evaluations (less noisy)
+    python benchmarks/summarize.py 1M --compact # mean ± std (n seeds) per cell, for the README
 
 Every figure in BENCHMARKS.md that comes from a learning run is printed by this script from
 the stored JSON (one file per run), so it can be traced to the run that produced it.
@@ -31,6 +32,7 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("tag")
     parser.add_argument("--fps", action="store_true")
+    parser.add_argument("--compact", action="store_true", help="cells are 'mean ± std (n)' only")
     parser.add_argument("--last", type=int, default=0,
                         help="score a run by the mean of its last N evaluations instead of the final one")
     args = parser.parse_args()
@@ -55,7 +57,10 @@ def main() -> None:
             else:
                 returns = [r["summary"]["final_eval_return_mean"] for r in records]
             seeds = ",".join(str(r["summary"]["seed"]) for r in records)
-            spread = f" ± {statistics.pstdev(returns):.0f}" if len(returns) > 1 else ""
+            spread = f" ± {statistics.stdev(returns):.0f}" if len(returns) > 1 else ""
+            if args.compact:
+                cells.append(f"{statistics.mean(returns):.0f}{spread} ({len(returns)})")
+                continue
             cell = f"{statistics.median(returns):.0f} (mean {statistics.mean(returns):.0f}{spread}; seeds {seeds})"
             if args.fps:
                 cell += f", {statistics.median(r['summary']['fps'] for r in records):.0f} f/s"

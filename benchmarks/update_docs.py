@@ -19,6 +19,7 @@ TABLES = {
     "learning_final": ["1M"],
     "learning_last3": ["1M", "--last", "3"],
     "learning_fps": ["1M", "--fps"],
+    "learning_compact": ["1M", "--compact"],
 }
 
 
