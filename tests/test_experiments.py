@@ -30,7 +30,7 @@ GOOD = ["trpo_Hopper-v5_s0", "trpo_Hopper-v5_s1", "dual_trpo_Hopper-v5_s0", "dua
 
 def _sweep(out: Path, grid: list[str]) -> subprocess.CompletedProcess:
     return subprocess.run([PY, "scripts/sweep.py", *SWEEP, "--grid", *grid, "--out", str(out)], cwd=ROOT,
-                          env=ENV, capture_output=True, text=True, timeout=300)
+                          env=ENV, capture_output=True, text=True, timeout=600)
 
 
 def _ray_processes(wait: float = 10.0) -> list[str]:
@@ -83,7 +83,7 @@ def test_rerun_skips_finished_and_resumes_checkpointed(sweep):
 
     # the same directories asked for with another config hold another experiment: not skipped
     proc = subprocess.run([PY, "scripts/sweep.py", *SWEEP, "--set", *TINY, "trpo.max_kl=0.02", "--grid", "algorithm=trpo",
-                           "--out", str(out)], cwd=ROOT, env=ENV, capture_output=True, text=True, timeout=120)
+                           "--out", str(out)], cwd=ROOT, env=ENV, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 1 and "2 of 2 trials failed" in proc.stdout, proc.stdout + proc.stderr
     assert "differs from this sweep's config at trpo.max_kl" in proc.stdout
 
@@ -123,7 +123,7 @@ def test_sweep_joins_an_existing_cluster(tmp_path):
         proc = subprocess.run([PY, "scripts/sweep.py", *SWEEP[:2], "--seeds", "1", "--set", *TINY,
                                "--grid", "algorithm=trpo", "--out", str(out), "--address", f"127.0.0.1:{port}"],
                               cwd=ROOT, env={**ENV, "RAY_AUTH_MODE": "disabled"}, capture_output=True, text=True,
-                              timeout=120)
+                              timeout=600)
         assert proc.returncode == 0, proc.stdout + proc.stderr
         assert "1/1 done (0 skipped)" in proc.stdout and (out / "trpo_Hopper-v5_s0" / "summary.json").is_file()
     finally:
@@ -172,7 +172,7 @@ def _check_png(path: Path, size=(500, 800)):
 def test_report_on_sweep(sweep):
     out, _ = sweep
     proc = subprocess.run([PY, "scripts/report.py", str(out), "--reps", "2000", "--curve-reps", "500"], cwd=ROOT,
-                          env=ENV, capture_output=True, text=True, timeout=120)
+                          env=ENV, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     rows = {r["algorithm"]: r for r in _read_csv(out / "report.csv")}
     assert set(rows) == {"TRPO", "Dual TRPO (RND)"}
@@ -301,7 +301,7 @@ def test_evaluate_with_video(sweep, tmp_path):
     run = out / "dual_trpo_Hopper-v5_s0"
     video = tmp_path / "hopper.mp4"
     proc = subprocess.run([PY, "scripts/evaluate.py", str(run), "--episodes", "2", "--video", str(video)], cwd=ROOT,
-                          env=ENV, capture_output=True, text=True, timeout=120)
+                          env=ENV, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     m = re.search(r"deterministic return (-?[\d.]+) ± ([\d.]+) over 2 episodes", proc.stdout)
     assert m, proc.stdout

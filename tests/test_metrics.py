@@ -1,10 +1,11 @@
 """metrics.csv writing and resume, and the memory figures logged with it."""
 import csv
+import subprocess
+import sys
 
-import numpy as np
 import pytest
 
-from curiosity_rl.training.metrics import MetricsWriter, peak_resident_memory_mb, resident_memory_mb
+from curiosity_rl.training.metrics import MetricsWriter
 
 
 def _read(path):
@@ -41,9 +42,16 @@ def test_resume_of_an_older_file_keeps_its_header(tmp_path):
 
 
 def test_resident_memory_follows_an_allocation():
-    before = resident_memory_mb()
-    block = np.ones(64 * 2**20 // 8)  # 64 MiB, touched
-    during = resident_memory_mb()
-    assert during - before > 48
-    assert peak_resident_memory_mb() >= during - 1
-    del block
+    """In a fresh interpreter (a long-lived test process may reuse freed pages without
+    growing), touching a 64 MiB block raises the current RSS by about that much, and the
+    peak bounds it."""
+    code = (
+        "import numpy as np\n"
+        "from curiosity_rl.training.metrics import peak_resident_memory_mb as peak, resident_memory_mb as rss\n"
+        "before = rss(); block = np.ones(64 * 2**20 // 8); during = rss()\n"
+        "print(before, during, peak())\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
+    before, during, peak = map(float, out.stdout.split())
+    assert 48 < during - before < 96
+    assert peak >= during - 1
