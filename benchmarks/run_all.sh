@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The learning benchmarks of BENCHMARKS.md, in priority order; safe to rerun (finished runs
 # are skipped, interrupted ones resume). Start with: nohup bash benchmarks/run_all.sh &
+# Two copies may run side by side (a 2-core machine): each skips the runs the other holds
+# (benchmarks/learning.py's per-run lock), so together they walk the queue twice as fast.
 set -u
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
