@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Is a locomotion policy walking or standing? Forward speed of the final evaluation.
+"""Is a locomotion policy walking, standing, or running on its back?
 
     python benchmarks/gait.py 1M          # reads runs/bench/1M/*/checkpoints/last.pt
 
@@ -10,9 +10,14 @@ evaluation episode's return R and length L the mean forward speed is
 0.006 (Walker2d) per step, is counted as standing still). A policy that survives the full
 1000 steps at a speed near 0 is "lazy": it earns the healthy reward without walking.
 
+HalfCheetah-v5 never terminates, so its returns split by posture instead: the final policy
+is rolled out for one deterministic 1000-step episode and the share of steps with the torso
+upside down (cos(rooty) < 0, rooty = observation[1] after undoing the run's observation
+normalisation) is reported; a policy above 0.5 runs on its back.
+
 The final evaluation (5 deterministic episodes, returns and lengths) is read from each run's
-last checkpoint; the per-run figures go to ``benchmarks/results/gait_<tag>.json`` and a
-markdown table (medians over seeds) is printed.
+last checkpoint; the per-run figures go to ``benchmarks/results/gait_<tag>.json`` and
+markdown tables (medians over seeds) are printed.
 """
 from __future__ import annotations
 
@@ -31,8 +36,29 @@ from summarize import LABELS, split  # noqa: E402
 
 from curiosity_rl.training.checkpoint import load_checkpoint  # noqa: E402
 
+HALFCHEETAH = "HalfCheetah-v5"
+
 HEALTHY_REWARD = {"Hopper-v5": 1.0, "Walker2d-v5": 1.0}
 LAZY_SPEED = 0.5  # m/s: below this over a full-length episode the agent mostly stands
+
+
+def halfcheetah_posture(run_dir: Path) -> tuple[float, float]:
+    """(return, share of steps with cos(rooty) < 0) of one deterministic 1000-step episode."""
+    import torch
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    from curiosity_rl.envs import make_eval_env
+    from curiosity_rl.experiments.evaluate import load_run
+
+    run = load_run(run_dir)
+    env = make_eval_env(run.cfg.env, seed=run.cfg.seed + 1_000_003, obs_norm_state_dict=run.obs_norm)
+    with set_exploration_type(ExplorationType.DETERMINISTIC), torch.no_grad():
+        td = env.rollout(1000, run.policy)
+    env.close()
+    obs = td["observation"]
+    if run.obs_norm is not None:  # undo the (frozen) running normalisation
+        obs = obs * run.obs_norm["stats.var"].clamp_min(1e-8).sqrt() + run.obs_norm["stats.mean"]
+    return float(td["next", "reward"].sum()), float((torch.cos(obs[:, 1]) < 0).float().mean())
 
 
 def main() -> int:
@@ -43,11 +69,17 @@ def main() -> int:
     for result in sorted((ROOT / "benchmarks" / "results" / "learning" / args.tag).glob("*.json")):
         rec = json.loads(result.read_text())
         env = rec["summary"]["env"]
-        if env not in HEALTHY_REWARD:
+        if env not in HEALTHY_REWARD and env != HALFCHEETAH:
             continue
         ckpt_path = ROOT / "runs" / "bench" / args.tag / result.stem / "checkpoints" / "last.pt"
         if not ckpt_path.exists():
             print(f"skip {result.stem}: no checkpoint at {ckpt_path}", file=sys.stderr)
+            continue
+        if env == HALFCHEETAH:
+            ret, upside_down = halfcheetah_posture(ckpt_path.parents[1])
+            records.append({"run": result.stem, "config": rec["config"], "env": env, "seed": rec["summary"]["seed"],
+                            "final_eval_return": rec["summary"]["final_eval_return_mean"],
+                            "posture_episode_return": ret, "upside_down_fraction": upside_down})
             continue
         last = load_checkpoint(ckpt_path, algorithm=rec["summary"]["algorithm"], env=env)["last_eval"]
         speeds = [(r - HEALTHY_REWARD[env] * n) / n for r, n in zip(last["returns"], last["lengths"])]
@@ -58,7 +90,8 @@ def main() -> int:
 
     groups = defaultdict(list)
     for r in records:
-        groups[split(r["config"])].append(r)
+        if r["env"] in HEALTHY_REWARD:
+            groups[split(r["config"])].append(r)
     print(f"| task | algorithm | seeds | episode length (median) | forward speed m/s (median; per seed) | lazy seeds |")
     print("| --- | --- | --- | --- | --- | --- |")
     for (algo, task), rs in sorted(groups.items(), key=lambda kv: (kv[0][1], list(LABELS).index(kv[0][0]))):
@@ -68,6 +101,21 @@ def main() -> int:
         print(f"| {rs[0]['env']} | {LABELS[algo]} | {','.join(str(r['seed']) for r in rs)} | "
               f"{statistics.median(lengths):.0f} | {statistics.median(per_seed):.2f} "
               f"({', '.join(f'{s:.2f}' for s in per_seed)}) | {lazy} of {len(rs)} |")
+    cheetah = defaultdict(list)
+    for r in records:
+        if r["env"] == HALFCHEETAH:
+            cheetah[split(r["config"])[0]].append(r)
+    if cheetah:
+        print()
+        print("| task | algorithm | seeds | final return per seed | share of steps upside down per seed | seeds on their back |")
+        print("| --- | --- | --- | --- | --- | --- |")
+        for algo in [a for a in LABELS if a in cheetah]:
+            rs = cheetah[algo]
+            seeds = ",".join(str(r["seed"]) for r in rs)
+            finals = ", ".join(format(r["final_eval_return"], ".0f") for r in rs)
+            shares = ", ".join(format(r["upside_down_fraction"], ".2f") for r in rs)
+            flipped = sum(r["upside_down_fraction"] > 0.5 for r in rs)
+            print(f"| {HALFCHEETAH} | {LABELS[algo]} | {seeds} | {finals} | {shares} | {flipped} of {len(rs)} |")
     print(f"wrote {out.relative_to(ROOT)}", file=sys.stderr)
     return 0
 
