@@ -18,3 +18,5 @@ python benchmarks/learning.py --tag 1M --seeds 0 1 --configs $EXP
 python benchmarks/learning.py --tag 1M --seeds 0 --configs $NRND
 python benchmarks/learning.py --tag 1M --seeds 2 --configs $EXP
 python benchmarks/learning.py --tag 1M --seeds 1 2 --configs $NRND
+# 4. Humanoid-v5, the report's fourth task (issue 5), seed 0 of TRPO and Dual TRPO
+python benchmarks/learning.py --tag 1M --seeds 0 --configs trpo_humanoid dual_humanoid
