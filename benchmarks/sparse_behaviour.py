@@ -1,0 +1,75 @@
+#!/usr/bin/env python
+"""What the final cartpole-swingup_sparse policies do: spin the pole, or balance it?
+
+    python benchmarks/sparse_behaviour.py sparse_500k   # reads runs/bench/sparse_500k/*cartpole*
+
+dm-control's sparse reward is 1 only while cos(pole angle) > 0.995 *and* |cart x| < 0.25.
+For each finished run, the final (target) policy is rolled out for one 1000-step episode,
+deterministically and sampling its actions, from the same start; the observation
+normalisation is undone and we report the return, the share of steps with the pole above
+horizontal (cos > 0) and near the top (cos > 0.9), the largest |angular velocity| (rad/s)
+and the largest |cart x| (the rail ends are near ±2). A policy that spins the pole passes
+the top often, fast, and rarely scores; one that balances stays at the top.
+Per-run figures go to ``benchmarks/results/sparse_behaviour_<tag>.json``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import torch  # noqa: E402
+from torchrl.envs.utils import ExplorationType, set_exploration_type  # noqa: E402
+
+from curiosity_rl.envs import make_eval_env  # noqa: E402
+from curiosity_rl.experiments.evaluate import load_run  # noqa: E402
+
+
+def rollout_stats(run, mode) -> dict:
+    env = make_eval_env(run.cfg.env, seed=run.cfg.seed + 1_000_003, obs_norm_state_dict=run.obs_norm)
+    with set_exploration_type(mode), torch.no_grad():
+        td = env.rollout(1000, run.policy)
+    env.close()
+    obs = td["observation"]
+    if run.obs_norm is not None:
+        obs = obs * run.obs_norm["stats.var"].clamp_min(1e-8).sqrt() + run.obs_norm["stats.mean"]
+    x, cos, _sin, _xdot, omega = obs.unbind(-1)  # dm-control cartpole: position (x, cos, sin), velocity
+    return {"return": float(td["next", "reward"].sum()), "above_horizontal": float((cos > 0).float().mean()),
+            "near_top": float((cos > 0.9).float().mean()), "max_abs_omega": float(omega.abs().max()),
+            "max_abs_x": float(x.abs().max())}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("tag")
+    args = parser.parse_args()
+    records = []
+    for run_dir in sorted((ROOT / "runs" / "bench" / args.tag).glob("*cartpole_s*")):
+        if not (run_dir / "summary.json").exists():
+            continue
+        run = load_run(run_dir)
+        rec = {"run": run_dir.name, "algorithm": run.cfg.algorithm, "seed": run.cfg.seed}
+        for label, mode in (("deterministic", ExplorationType.DETERMINISTIC), ("sampled", ExplorationType.RANDOM)):
+            rec[label] = rollout_stats(run, mode)
+        records.append(rec)
+    out = ROOT / "benchmarks" / "results" / f"sparse_behaviour_{args.tag}.json"
+    out.write_text(json.dumps(records, indent=1) + "\n")
+    print("| run | mode | return | pole above horizontal | near the top (cos > 0.9) | max abs angular velocity (rad/s) | max abs cart x |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
+    for r in records:
+        for label in ("deterministic", "sampled"):
+            s = r[label]
+            print(f"| {r['run']} | {label} | {s['return']:.0f} | {s['above_horizontal']:.2f} | {s['near_top']:.3f} | "
+                  f"{s['max_abs_omega']:.1f} | {s['max_abs_x']:.2f} |")
+    print(f"wrote {out.relative_to(ROOT)}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
