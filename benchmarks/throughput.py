@@ -258,6 +258,8 @@ def main(argv: list[str] | None = None) -> dict:
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / f"throughput_{now.strftime('%Y-%m-%d')}.json"
+    if path.exists():  # never overwrite an earlier run of the same day: BENCHMARKS.md may cite it
+        path = out_dir / f"throughput_{now.strftime('%Y-%m-%dT%H%M')}.json"
     path.write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {os.path.relpath(path, Path.cwd()) if path.is_relative_to(Path.cwd()) else path}")
     return result

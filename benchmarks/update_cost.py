@@ -128,6 +128,8 @@ def main() -> int:
     print(f"floor (raw sim + the cheaper critic fit + trust region + GAE): {floor:.1f} ms -> at most "
           f"{1024 / floor * 1000:,.0f} frames/s end to end, with zero collection overhead")
     out = ROOT / "benchmarks" / "results" / f"update_cost_{dt.date.today().isoformat()}.json"
+    if out.exists():  # never overwrite an earlier run of the same day
+        out = out.with_name(f"update_cost_{dt.datetime.now().strftime('%Y-%m-%dT%H%M')}.json")
     out.write_text(json.dumps({
         "command": "python benchmarks/update_cost.py", "reps": args.reps, "ms_per_1024_frames": results,
         "floor_frames_per_s": round(1024 / floor * 1000, 1), "date": dt.datetime.now().isoformat(timespec="seconds"),
