@@ -45,19 +45,10 @@ LAZY_SPEED = 0.5  # m/s: below this over a full-length episode the agent mostly 
 def halfcheetah_posture(run_dir: Path) -> tuple[float, float]:
     """(return, share of steps with cos(rooty) < 0) of one deterministic 1000-step episode."""
     import torch
-    from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-    from curiosity_rl.envs import make_eval_env
-    from curiosity_rl.experiments.evaluate import load_run
+    from curiosity_rl.experiments.evaluate import load_run, rollout_raw
 
-    run = load_run(run_dir)
-    env = make_eval_env(run.cfg.env, seed=run.cfg.seed + 1_000_003, obs_norm_state_dict=run.obs_norm)
-    with set_exploration_type(ExplorationType.DETERMINISTIC), torch.no_grad():
-        td = env.rollout(1000, run.policy)
-    env.close()
-    obs = td["observation"]
-    if run.obs_norm is not None:  # undo the (frozen) running normalisation
-        obs = obs * run.obs_norm["stats.var"].clamp_min(1e-8).sqrt() + run.obs_norm["stats.mean"]
+    td, obs = rollout_raw(load_run(run_dir), max_steps=1000)
     return float(td["next", "reward"].sum()), float((torch.cos(obs[:, 1]) < 0).float().mean())
 
 
@@ -92,7 +83,7 @@ def main() -> int:
     for r in records:
         if r["env"] in HEALTHY_REWARD:
             groups[split(r["config"])].append(r)
-    print(f"| task | algorithm | seeds | episode length (median) | forward speed m/s (median; per seed) | lazy seeds |")
+    print("| task | algorithm | seeds | episode length (median) | forward speed m/s (median; per seed) | lazy seeds |")
     print("| --- | --- | --- | --- | --- | --- |")
     for (algo, task), rs in sorted(groups.items(), key=lambda kv: (kv[0][1], list(LABELS).index(kv[0][0]))):
         per_seed = [statistics.mean(r["forward_speed"]) for r in rs]

@@ -24,21 +24,13 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-import torch  # noqa: E402
-from torchrl.envs.utils import ExplorationType, set_exploration_type  # noqa: E402
+from torchrl.envs.utils import ExplorationType  # noqa: E402
 
-from curiosity_rl.envs import make_eval_env  # noqa: E402
-from curiosity_rl.experiments.evaluate import load_run  # noqa: E402
+from curiosity_rl.experiments.evaluate import load_run, rollout_raw  # noqa: E402
 
 
 def rollout_stats(run, mode) -> dict:
-    env = make_eval_env(run.cfg.env, seed=run.cfg.seed + 1_000_003, obs_norm_state_dict=run.obs_norm)
-    with set_exploration_type(mode), torch.no_grad():
-        td = env.rollout(1000, run.policy)
-    env.close()
-    obs = td["observation"]
-    if run.obs_norm is not None:
-        obs = obs * run.obs_norm["stats.var"].clamp_min(1e-8).sqrt() + run.obs_norm["stats.mean"]
+    td, obs = rollout_raw(run, mode, max_steps=1000)
     x, cos, _sin, _xdot, omega = obs.unbind(-1)  # dm-control cartpole: position (x, cos, sin), velocity
     return {"return": float(td["next", "reward"].sum()), "above_horizontal": float((cos > 0).float().mean()),
             "near_top": float((cos > 0.9).float().mean()), "max_abs_omega": float(omega.abs().max()),

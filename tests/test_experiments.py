@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import torch
 import pytest
 import yaml
 
@@ -316,6 +317,27 @@ def test_evaluate_with_video(sweep, tmp_path):
     r = evaluate_run(run, episodes=1, video=tmp_path / "again.mp4", video_width=64, video_height=48)
     assert r["video"]["return"] == pytest.approx(r["returns"][0], rel=1e-5)
     assert r["video"]["steps"] == r["lengths"][0] and r["algorithm"] == "dual_trpo"
+
+
+def test_rollout_raw_undoes_the_normalisation_and_repeats(sweep):
+    """rollout_raw (used by benchmarks/gait.py and sparse_behaviour.py): the deterministic
+    episode is the evaluation's first one, its raw observations normalise back to the
+    rollout's, and a sampled episode repeats exactly under the same seed."""
+    from torchrl.envs.utils import ExplorationType
+
+    from curiosity_rl.experiments.evaluate import evaluate_run, load_run, rollout_raw
+
+    out, _ = sweep
+    run_dir = out / "trpo_Hopper-v5_s0"
+    run = load_run(run_dir)
+    td, raw = rollout_raw(run, max_steps=1000)
+    assert float(td["next", "reward"].sum()) == pytest.approx(evaluate_run(run_dir, episodes=1)["returns"][0], rel=1e-5)
+    mean, std = run.obs_norm["stats.mean"], run.obs_norm["stats.var"].clamp_min(1e-8).sqrt()
+    renormalised = ((raw - mean) / std).clamp(-10, 10)
+    assert torch.allclose(renormalised, td["observation"], atol=1e-4)
+    a, _ = rollout_raw(run, ExplorationType.RANDOM, max_steps=50)
+    b, _ = rollout_raw(run, ExplorationType.RANDOM, max_steps=50)
+    assert torch.equal(a["action"], b["action"]) and not torch.equal(a["action"], td["action"][: len(a)])
 
 
 def test_evaluate_missing_checkpoint_exits_2(tmp_path, capsys):

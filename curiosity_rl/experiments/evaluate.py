@@ -19,7 +19,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["LoadedRun", "load_run", "evaluate_run", "main"]
+__all__ = ["LoadedRun", "load_run", "rollout_raw", "evaluate_run", "main"]
 
 _EVAL_SEED_OFFSET = 1_000_003  # as the training loop's evaluation env (curiosity_rl.training.loop)
 
@@ -65,6 +65,35 @@ def load_run(run_dir: str | os.PathLike) -> LoadedRun:
         env.close()
     agent.policy.eval()
     return LoadedRun(cfg, agent.policy, payload.get("obs_norm"), int(payload.get("frames", 0)), path)
+
+
+def rollout_raw(run: LoadedRun, exploration_type=None, max_steps: int = 1000, seed: int | None = None):
+    """One episode of ``run``'s policy on its evaluation env (deterministic unless
+    ``exploration_type`` says otherwise), with the observations un-normalised. ``seed``
+    (default: the run's evaluation seed) seeds the env and torch's sampling.
+
+    Returns ``(rollout, raw_observations)``: the TorchRL rollout (normalised
+    ``"observation"``, extrinsic ``("next", "reward")``) and ``[T, obs_dim]`` observations in
+    the simulator's own units, for analyses of what the policy does (benchmarks/gait.py,
+    benchmarks/sparse_behaviour.py).
+    """
+    import torch
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    from curiosity_rl.envs import make_eval_env
+
+    seed = run.cfg.seed + _EVAL_SEED_OFFSET if seed is None else seed
+    env = make_eval_env(run.cfg.env, seed=seed, obs_norm_state_dict=run.obs_norm)
+    torch.manual_seed(seed)  # sampled actions repeat from run to run too
+    try:
+        with set_exploration_type(exploration_type or ExplorationType.DETERMINISTIC), torch.no_grad():
+            td = env.rollout(max_steps, run.policy)
+    finally:
+        env.close()
+    obs = td["observation"]
+    if run.obs_norm is not None:  # undo the run's (frozen) running normalisation
+        obs = obs * run.obs_norm["stats.var"].clamp_min(1e-8).sqrt() + run.obs_norm["stats.mean"]
+    return td, obs
 
 
 def evaluate_run(run_dir: str | os.PathLike, episodes: int = 10, seed: int | None = None,

@@ -48,6 +48,8 @@ from pathlib import Path
 
 import numpy as np
 
+from curiosity_rl.training.config import flatten_keys
+
 __all__ = ["Run", "Group", "load_runs", "group_runs", "variant_label", "first_success", "first_train_success", "parse_success",
            "build_report", "main"]
 
@@ -95,12 +97,6 @@ class Group:
 
 
 # --------------------------------------------------------------------------- reading
-def _flatten(d: dict) -> dict:
-    from curiosity_rl.training.config import flatten_keys
-
-    return flatten_keys(d)
-
-
 def variant_label(config: dict) -> str:
     """``TRPO``, ``TRPO-EXP RND``, ``TRPO-EXP NRND`` (RND + reward-std normalisation), ``Dual TRPO (RND)``...
 
@@ -127,7 +123,7 @@ def variant_label(config: dict) -> str:
 
 
 def _relevant(config: dict) -> dict:
-    flat = _flatten(config)
+    flat = flatten_keys(config)
     algo = config.get("algorithm")
     drop = ["novelty.model", "novelty.normalization"]
     out = {}
@@ -146,16 +142,17 @@ def _relevant(config: dict) -> dict:
     return out
 
 
-def _read_curve(path: Path, column: str = "eval_return") -> tuple[np.ndarray, np.ndarray]:
-    frames, returns = [], []
+def _read_curves(path: Path, columns: tuple[str, ...]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """One pass over metrics.csv: per column, (frames, values) of the rows where it is set."""
+    points = {c: ([], []) for c in columns}
     with open(path, newline="") as fh:
         for row in csv.DictReader(fh):
-            value = row.get(column, "")
-            if value not in ("", None):
-                frames.append(float(row["frames"]))
-                returns.append(float(value))
-    return np.array(frames), np.array(returns)
-
+            for c in columns:
+                value = row.get(c, "")
+                if value not in ("", None):
+                    points[c][0].append(float(row["frames"]))
+                    points[c][1].append(float(value))
+    return [(np.array(f), np.array(v)) for f, v in points.values()]
 
 
 def _with_defaults(config: dict) -> dict:
@@ -167,6 +164,7 @@ def _with_defaults(config: dict) -> dict:
         return config_to_dict(config_from_dict(config))
     except ConfigError:
         return config
+
 
 def load_runs(root: str | Path) -> tuple[list[Run], list[str]]:
     """Every finished run under ``root``, and one line per thing left out (and why)."""
@@ -191,8 +189,7 @@ def load_runs(root: str | Path) -> tuple[list[Run], list[str]]:
         curve = train_curve = (np.array([]), np.array([]))
         if (run_dir / "metrics.csv").is_file():
             try:
-                curve = _read_curve(run_dir / "metrics.csv")
-                train_curve = _read_curve(run_dir / "metrics.csv", "train_return")
+                curve, train_curve = _read_curves(run_dir / "metrics.csv", ("eval_return", "train_return"))
             except Exception as exc:  # noqa: BLE001
                 left_out.append(f"`{rel}`: metrics.csv unreadable ({type(exc).__name__}); final score kept, no curve")
         else:
@@ -344,24 +341,26 @@ def _fmt(x: float | None, digits: int = 1) -> str:
     return f"{x:,.{digits}f}"
 
 
+def _first_at_or_above(curve: tuple[np.ndarray, np.ndarray], threshold: float) -> int | None:
+    frames, values = curve
+    hits = np.nonzero(np.asarray(values) >= threshold)[0]
+    return int(frames[hits[0]]) if len(hits) else None
+
+
 def first_success(run: Run, threshold: float) -> int | None:
     """Frames at the first evaluation whose mean return is >= ``threshold`` (the final
     evaluation counts, at the run's last frame); None if the run never got there."""
-    frames, returns = run.curve
-    hits = np.nonzero(np.asarray(returns) >= threshold)[0]
-    if len(hits):
-        return int(frames[hits[0]])
-    if run.final >= threshold:
+    first = _first_at_or_above(run.curve, threshold)
+    if first is None and run.final >= threshold:
+        frames = run.curve[0]
         return int(run.summary.get("frames", frames[-1] if len(frames) else 0))
-    return None
+    return first
 
 
 def first_train_success(run: Run, threshold: float) -> int | None:
     """Frames at the end of the first iteration whose finished training episodes (the
     collecting policy's, stochastic, extrinsic return) averaged >= ``threshold``; None if none."""
-    frames, returns = run.train_curve
-    hits = np.nonzero(np.asarray(returns) >= threshold)[0]
-    return int(frames[hits[0]]) if len(hits) else None
+    return _first_at_or_above(run.train_curve, threshold)
 
 
 def parse_success(items: list[str]) -> dict[str, float]:

@@ -36,6 +36,8 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from curiosity_rl.training.config import flatten_keys
+
 __all__ = ["Trial", "TrialResult", "parse_grid", "split_values", "make_trials", "run_sweep", "main",
            "TRAIN_SCRIPT"]
 
@@ -141,16 +143,10 @@ def make_trials(grid: list[tuple[str, list[str]]], seeds: list[int], out: str | 
     return trials
 
 
-def _flatten(d: dict) -> dict:
-    from curiosity_rl.training.config import flatten_keys
-
-    return flatten_keys(d)
-
-
 def _check_keys(keys: list[str]) -> None:
     from curiosity_rl.training.config import Config, config_to_dict
 
-    known = _flatten(config_to_dict(Config()))
+    known = flatten_keys(config_to_dict(Config()))
     for key in keys:
         if key not in known:
             import difflib
@@ -187,8 +183,8 @@ def _plan(trial: Trial, config: str | None) -> tuple[str, list[str], str]:
 
         from curiosity_rl.training.config import config_to_dict, load_config
 
-        wanted = _flatten(config_to_dict(load_config(config, trial.overrides)))
-        saved = _flatten(yaml.safe_load(saved_path.read_text()) or {})
+        wanted = flatten_keys(config_to_dict(load_config(config, trial.overrides)))
+        saved = flatten_keys(yaml.safe_load(saved_path.read_text()) or {})
         diff = next((k for k in wanted if k != "output_dir" and not _resume_overridable(k)
                      and saved.get(k) != wanted[k]), None)
     except Exception:  # noqa: BLE001 - train.py --resume will say what is wrong

@@ -42,6 +42,7 @@ class MetricsWriter:
     def __init__(self, path: str | os.PathLike, columns: list[str], keep_rows: int | None = None):
         self.path = Path(path)
         self.columns = list(columns)
+        self._dropped: set[str] = set()  # columns an older run's file does not have
         if keep_rows is None or not self.path.exists():
             with open(self.path, "w", newline="") as f:
                 csv.writer(f).writerow(self.columns)
@@ -52,7 +53,7 @@ class MetricsWriter:
             if header != self.columns:
                 if set(header) - set(self.columns) or [c for c in self.columns if c in header] != header:
                     raise ValueError(f"{self.path} has columns {header}, expected {self.columns}")
-                self._dropped = set(self.columns) - set(header)  # an older run's file: keep its header
+                self._dropped = set(self.columns) - set(header)  # keep the older file's header
                 self.columns = header
             tmp = self.path.with_name(self.path.name + ".tmp")
             with open(tmp, "w", newline="") as f:
@@ -60,8 +61,6 @@ class MetricsWriter:
                 writer.writerow(header)
                 writer.writerows(body[:keep_rows])
             os.replace(tmp, self.path)
-
-    _dropped: set = frozenset()
 
     def write(self, row: dict) -> None:
         unknown = set(row) - set(self.columns) - self._dropped
