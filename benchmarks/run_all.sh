@@ -20,3 +20,6 @@ python benchmarks/learning.py --tag 1M --seeds 2 --configs $EXP
 python benchmarks/learning.py --tag 1M --seeds 1 2 --configs $NRND
 # 4. Humanoid-v5, the report's fourth task (issue 5), seed 0 of TRPO and Dual TRPO
 python benchmarks/learning.py --tag 1M --seeds 0 --configs trpo_humanoid dual_humanoid
+# 5. Humanoid-v5 seeds 1 and 2 of TRPO and Dual TRPO, then TRPO-EXP AE and RND on Humanoid (issue 5)
+python benchmarks/learning.py --tag 1M --seeds 1 2 --configs trpo_humanoid dual_humanoid
+python benchmarks/learning.py --tag 1M --seeds 0 1 2 --configs trpo_rnd_humanoid trpo_ae_humanoid

@@ -27,6 +27,13 @@ normaliser's statistics are shared by all copies. How the copies are stepped is 
   with 8 copies against 844 for one ``DMControlEnv``).
 * ``"serial"``: a :class:`~torchrl.envs.SerialEnv` of single envs.
 
+``env.action_repeat = k > 1`` (the dm-control benchmarks' action repeat) wraps every
+simulator copy in :class:`ActionRepeat`, a gymnasium wrapper that applies each policy
+action for ``k`` simulator steps and sums their rewards, stopping early when the episode
+ends inside the repeat (TorchRL's ``FrameSkipTransform`` cannot: it would step a finished
+copy of a batched env). Those copies always go through the gymnasium path (dm-control
+ones through ``_DMControlGymnasium``, which has the serial path's flat layout).
+
 Both seed copy ``i`` with the ``i``-th seed of TorchRL's seed chain, so for the same
 seed and actions the two modes produce the same rollouts.
 
@@ -81,6 +88,7 @@ from curiosity_rl.modules.running_stats import RunningMeanStd
 from curiosity_rl.transforms.action_clip import ClipActionToSpec
 
 __all__ = [
+    "ActionRepeat",
     "RunningObservationNorm",
     "make_env",
     "make_eval_env",
@@ -190,6 +198,47 @@ class RunningObservationNorm(Transform):
 
 
 # --------------------------------------------------------------------------- builders
+class ActionRepeat:
+    """Gymnasium wrapper: each ``step(action)`` runs ``repeat`` simulator steps with ``action``.
+
+    The returned reward is the sum of the ``repeat`` rewards, the observation and info are the
+    last step's, and the repeat stops at the first step that terminates or truncates the
+    episode (so a time limit of ``T`` simulator steps still ends the episode at step ``T``).
+    With ``repeat = 1`` it is the identity. Built lazily (a ``gymnasium.Wrapper`` subclass) so
+    that importing this module does not import gymnasium.
+
+    Examples:
+        >>> import gymnasium
+        >>> env = ActionRepeat(gymnasium.make("Pendulum-v1"), repeat=4)  # a 200-step time limit
+        >>> _ = env.reset(seed=0)
+        >>> truncated = [env.step(env.action_space.sample())[3] for _ in range(50)]
+        >>> truncated.index(True) + 1  # 50 policy steps = 200 simulator steps
+        50
+    """
+
+    def __new__(cls, env, repeat: int):
+        import gymnasium
+
+        if int(repeat) < 1:
+            raise ValueError(f"action repeat must be >= 1, got {repeat}")
+
+        class _ActionRepeat(gymnasium.Wrapper):
+            def __init__(self, env, repeat: int):
+                super().__init__(env)
+                self.repeat = int(repeat)
+
+            def step(self, action):
+                total = 0.0
+                for _ in range(self.repeat):
+                    obs, reward, terminated, truncated, info = self.env.step(action)
+                    total += float(reward)
+                    if terminated or truncated:
+                        break
+                return obs, total, terminated, truncated, info
+
+        return _ActionRepeat(env, repeat)
+
+
 def _get(cfg: Any, name: str, default: Any = None) -> Any:
     if isinstance(cfg, Mapping):
         return cfg.get(name, default)
@@ -213,8 +262,10 @@ def _dmc_accepts_time_limit(domain: str, task: str) -> bool:
         return False
 
 
-def _make_base_env(backend: str, name: str, max_episode_steps: int | None) -> EnvBase:
+def _make_base_env(backend: str, name: str, max_episode_steps: int | None, action_repeat: int = 1) -> EnvBase:
     """One un-transformed env (module-level so that ``functools.partial`` of it pickles)."""
+    if action_repeat > 1:  # the gymnasium path, where ActionRepeat can stop at an episode end
+        return GymWrapper(_gymnasium_copy(backend, name, max_episode_steps, action_repeat)())
     if backend == "gym":
         kwargs = {} if max_episode_steps is None else {"max_episode_steps": int(max_episode_steps)}
         return GymEnv(name, **kwargs)
@@ -314,26 +365,34 @@ class _DMControlGymnasium:
         return _Env(*args, **kwargs)
 
 
-def _make_gym_sync_env(name: str, num_envs: int, max_episode_steps: int | None) -> EnvBase:
-    """``num_envs`` copies of gymnasium ``name`` in one in-process ``SyncVectorEnv``.
-
-    Each copy is ``gymnasium.make(name[, max_episode_steps=...])``, the same env that
-    :class:`~torchrl.envs.GymEnv` builds. Auto-reset is disabled: TorchRL resets finished
-    copies (``_reset`` mask -> ``reset(options={"reset_mask": ...})``), and a copy stepped
-    after its end without a reset makes gymnasium raise instead of silently continuing.
-    """
+def _make_gymnasium(name: str, max_episode_steps: int | None, action_repeat: int):
+    kwargs = {} if max_episode_steps is None else {"max_episode_steps": int(max_episode_steps)}
     import gymnasium
 
-    kwargs = {} if max_episode_steps is None else {"max_episode_steps": int(max_episode_steps)}
-    make_one = functools.partial(gymnasium.make, name, **kwargs)
-    return _sync_vector(make_one, num_envs)
+    env = gymnasium.make(name, **kwargs)
+    return env if action_repeat == 1 else ActionRepeat(env, action_repeat)
 
 
-def _make_dmc_sync_env(name: str, num_envs: int, max_episode_steps: int | None) -> EnvBase:
-    """``num_envs`` copies of a dm-control task in one in-process ``SyncVectorEnv``."""
-    domain, task = _split_dmc(name)
-    lift = max_episode_steps is not None and _dmc_accepts_time_limit(domain, task)
-    return _sync_vector(functools.partial(_DMControlGymnasium, domain, task, lift), num_envs)
+def _make_dmc_gymnasium(domain: str, task: str, lift_time_limit: bool, action_repeat: int):
+    env = _DMControlGymnasium(domain, task, lift_time_limit)
+    return env if action_repeat == 1 else ActionRepeat(env, action_repeat)
+
+
+def _gymnasium_copy(backend: str, name: str, max_episode_steps: int | None, action_repeat: int):
+    """A picklable factory of one gymnasium copy of the task, wrapped in :class:`ActionRepeat`.
+
+    gymnasium ids are ``gymnasium.make(name[, max_episode_steps=...])``, the env that
+    :class:`~torchrl.envs.GymEnv` builds (its ``TimeLimit`` counts simulator steps, inside the
+    repeat). dm-control tasks go through ``_DMControlGymnasium``; a ``max_episode_steps`` lifts
+    the suite's own limit (the ``StepCounter`` enforces it, as on the serial path).
+    """
+    if backend == "gym":
+        return functools.partial(_make_gymnasium, name, max_episode_steps, int(action_repeat))
+    if backend == "dmc":
+        domain, task = _split_dmc(name)
+        lift = max_episode_steps is not None and _dmc_accepts_time_limit(domain, task)
+        return functools.partial(_make_dmc_gymnasium, domain, task, lift, int(action_repeat))
+    raise ValueError(f"unknown env backend {backend!r} (expected 'gym' or 'dmc')")
 
 
 def _sync_vector(make_one, num_envs: int) -> EnvBase:
@@ -394,9 +453,15 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True) -> TransformedEnv:
     if num_envs < 1:
         raise ValueError(f"num_envs must be >= 1, got {num_envs}")
 
+    action_repeat = int(_get(env_cfg, "action_repeat", 1))
+    if action_repeat < 1:
+        raise ValueError(f"action_repeat must be >= 1, got {action_repeat}")
     mode = _resolve_vectorization(backend, _get(env_cfg, "vectorization", "auto"))
+    # every copy built from gymnasium (flat dm-control observations) or through TorchRL's own
+    # GymEnv / DMControlEnv (dm-control entries flattened below)
+    gymnasium_path = action_repeat > 1 or (num_envs > 1 and mode == "gym_sync")
 
-    factory = functools.partial(_make_base_env, backend, name, max_steps)
+    factory = functools.partial(_make_base_env, backend, name, max_steps, action_repeat)
     if num_envs == 1:
         base = factory()
     elif mode == "gym_sync":
@@ -404,8 +469,10 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True) -> TransformedEnv:
         # gymnasium sync vector env in GymWrapper, 8 copies: 3,387 frames/s with SAME_STEP
         # auto-reset, ~4,500 with auto-reset disabled; SerialEnv(8) 1,204; GymEnv(num_envs=8)
         # (subprocesses) 2,343; raw gymnasium single env ~7,900 steps/s.
-        make_sync = _make_gym_sync_env if backend == "gym" else _make_dmc_sync_env
-        base = make_sync(name, num_envs, max_steps)
+        # Auto-reset is disabled: TorchRL resets finished copies (``_reset`` mask ->
+        # ``reset(options={"reset_mask": ...})``), and a copy stepped after its end without
+        # a reset makes gymnasium raise instead of silently continuing.
+        base = _sync_vector(_gymnasium_copy(backend, name, max_steps, action_repeat), num_envs)
     else:
         # SerialEnv rather than GymEnv(name, num_envs=n): GymEnv's vectorised form is a
         # gymnasium AsyncVectorEnv (spawned worker processes, ~3 s start-up per env, and a
@@ -417,7 +484,7 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True) -> TransformedEnv:
         base = SerialEnv(num_envs, factory)
 
     transforms: list[Transform] = []
-    if backend == "dmc" and not (num_envs > 1 and mode == "gym_sync"):  # the sync path is flat already
+    if backend == "dmc" and not gymnasium_path:  # the gymnasium path is flat already
         transforms += _dmc_flatten_transforms(base)
     transforms.append(DoubleToFloat())
     # the policy samples unbounded Gaussian actions; only the copy sent to the simulator
@@ -472,7 +539,7 @@ def make_eval_env(
         env_cfg = dataclasses.replace(env_cfg, num_envs=1)
     else:
         env_cfg = {f: _get(env_cfg, f) for f in ("backend", "name", "normalize_obs", "max_episode_steps",
-                                                 "vectorization")}
+                                                 "vectorization", "action_repeat")}
         env_cfg["num_envs"] = 1
     env = make_env(env_cfg, seed, train=False)
     norm = get_obs_norm(env)

@@ -304,3 +304,56 @@ def test_dmc_gym_sync_equals_serial_across_episode_ends():
     assert a["next", "done"].sum() == 4  # both copies ended twice
     for key in (("next", "observation"), ("next", "reward"), ("next", "done"), ("next", "episode_reward"), "action"):
         assert torch.equal(a[key], b[key]), key
+
+
+def test_action_repeat_sums_rewards_of_the_repeated_simulator_steps():
+    """One step of ActionRepeat(env, 3) = three steps of the same env with the same action,
+    rewards summed; the repeat stops at the episode's end (time limit 10, 3 does not divide it)."""
+    import gymnasium
+    import numpy as np
+
+    from curiosity_rl.envs import ActionRepeat
+
+    plain = gymnasium.make("Hopper-v5", max_episode_steps=10)
+    repeated = ActionRepeat(gymnasium.make("Hopper-v5", max_episode_steps=10), repeat=3)
+    obs_a, _ = plain.reset(seed=5)
+    obs_b, _ = repeated.reset(seed=5)
+    np.testing.assert_array_equal(obs_a, obs_b)
+    rng = np.random.default_rng(0)
+    for call in range(4):  # 3 + 3 + 3 + 1 simulator steps
+        action = rng.uniform(-1, 1, size=3)
+        total, steps = 0.0, 0
+        for _ in range(3):
+            obs_a, r, term_a, trunc_a, _ = plain.step(action)
+            total, steps = total + r, steps + 1
+            if term_a or trunc_a:
+                break
+        obs_b, r_b, term_b, trunc_b, _ = repeated.step(action)
+        np.testing.assert_array_equal(obs_a, obs_b)
+        assert r_b == pytest.approx(total, abs=1e-12)
+        assert (term_b, trunc_b) == (term_a, trunc_a)
+        if term_a or trunc_a:
+            break
+    assert call == 3 and steps == 1 and trunc_b  # the 10th simulator step ended it, inside the last repeat
+    with pytest.raises(ValueError, match="action repeat"):
+        ActionRepeat(plain, repeat=0)
+
+
+@pytest.mark.parametrize("num_envs, vectorization", [(1, "auto"), (2, "gym_sync"), (2, "serial")])
+def test_dmc_action_repeat_ends_episodes_after_limit_over_repeat_policy_steps(num_envs, vectorization):
+    """dm-control cartpole (1000 simulator steps) with action_repeat 4 ends after 250 policy
+    steps, in every vectorization, with the flat observation layout of the plain env."""
+    cfg = EnvConfig(backend="dmc", name="cartpole-swingup_sparse", num_envs=num_envs,
+                    vectorization=vectorization, normalize_obs=False, action_repeat=4)
+    env = make_env(cfg, seed=1)
+    plain = make_env(EnvConfig(backend="dmc", name="cartpole-swingup_sparse", num_envs=num_envs,
+                               vectorization=vectorization, normalize_obs=False), seed=1)
+    assert torch.equal(env.reset()["observation"], plain.reset()["observation"])  # same seeding and layout
+    check_env_specs(env)
+    td = _rollout(env, 260)
+    done = td["next", "done"].reshape(-1, 260) if num_envs > 1 else td["next", "done"].reshape(1, 260)
+    for copy in done:
+        assert copy.squeeze(-1).nonzero().flatten().tolist()[:1] == [249]
+    assert td["next", "step_count"].max() == 250
+    reward = td["next", "reward"]
+    assert reward.min() >= 0 and reward.max() <= 4  # a sum of 4 sparse rewards in [0, 1]

@@ -104,6 +104,8 @@ def run_cli(*args, **kwargs):
         (["trpo.max_kl=0"], "trpo.max_kl"),
         (["env.name=Hopper-v9"], "env.name"),
         (["env.backend=dmc", "env.name=walker-fly"], "env.name"),
+        (["env.num_envs=2", "env.action_repeat=3"], "collector.frames_per_batch"),
+        (["env.action_repeat=0"], "env.action_repeat"),
         (["--config", "configs/does_not_exist.yaml"], "does_not_exist.yaml"),
     ],
 )
@@ -208,6 +210,23 @@ def test_sparse_tasks_run_dual_trpo_with_intrinsic_critic_and_warmup(tmp_path, t
     # the target's critic never regresses on intrinsic reward: its keys stay extrinsic
     assert result.agent.loss.target_loss.tensor_keys.reward == "reward"
     assert result.agent.loss.behavior_loss.tensor_keys.reward == "reward"  # A_int comes from its own stream
+
+
+def test_action_repeat_counts_simulator_frames(tmp_path):
+    """env.action_repeat = 4: every count (metrics frames, checkpoint, summary, eval schedule)
+    is in simulator frames, the collector's batches hold 1/4 as many policy steps, and an
+    evaluation episode of cartpole (1000 simulator steps) is 250 policy steps long."""
+    cfg = load_config(str(ROOT / "configs" / "sparse" / "dual_cartpole.yaml"),
+                      TINY + ["env.action_repeat=4", "novelty.warmup_frames=512", f"output_dir={tmp_path / 'ar'}"])
+    train(cfg)
+    rows, summary = check_run_dir(tmp_path / "ar", "dual_trpo", "cartpole-swingup_sparse", iterations=2)
+    assert summary["action_repeat"] == 4 and summary["final_eval_lengths"] == [250]
+    ckpt = load_checkpoint(tmp_path / "ar" / "checkpoints" / "last.pt", algorithm="dual_trpo",
+                           env="cartpole-swingup_sparse")
+    # the normaliser saw policy-step observations: 512/4 warm-up + 2 x 256/4 collected, plus
+    # the 8 copies' first observations at the warm-up's and the collector's resets
+    # (without the repeat it would be 512 + 2 x 256 + 16)
+    assert ckpt["obs_norm"]["stats.count"].item() == pytest.approx(512 / 4 + 2 * 256 / 4 + 2 * 8, abs=1e-3)
 
 
 def test_main_job_command_runs_dual_walker(tmp_path):

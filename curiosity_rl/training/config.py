@@ -110,7 +110,11 @@ class EnvConfig:
                             choices=("auto", "serial", "gym_sync"))
     normalize_obs: bool = _f(True, "normalise observations with running mean/std (clipped to +-10)")
     max_episode_steps: int | None = _f(None, "episode step limit; null = the task's own limit "
-                                       "(gymnasium TimeLimit, dm-control 1000 steps)", ge=1)
+                                       "(gymnasium TimeLimit, dm-control 1000 steps); counts simulator steps", ge=1)
+    action_repeat: int = _f(1, "apply each policy action for this many simulator steps, summing the rewards "
+                            "(dm-control's action repeat). collector.* and eval.every_frames count simulator "
+                            "frames, as TorchRL's frame_skip does; the collector gets 1/action_repeat of them "
+                            "as policy steps, and value.gamma discounts per policy step", ge=1)
 
 
 @dataclass
@@ -603,11 +607,10 @@ def _validate(cfg: Config) -> None:
             f"collector.frames_per_batch: {c.frames_per_batch} is larger than "
             f"collector.total_frames ({c.total_frames})"
         )
-    if c.frames_per_batch % cfg.env.num_envs:
-        raise ConfigError(
-            f"collector.frames_per_batch: {c.frames_per_batch} is not divisible by "
-            f"env.num_envs ({cfg.env.num_envs})"
-        )
+    n, k = cfg.env.num_envs, cfg.env.action_repeat
+    if c.frames_per_batch % (n * k):
+        by = f"env.num_envs ({n})" if k == 1 else f"env.num_envs x env.action_repeat ({n} x {k} = {n * k})"
+        raise ConfigError(f"collector.frames_per_batch: {c.frames_per_batch} is not divisible by {by}")
     if not cfg.env.name:
         raise ConfigError("env.name: must not be empty")
     if cfg.env.backend == "gym":

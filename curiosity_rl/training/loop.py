@@ -65,12 +65,13 @@ def _finished_episode_return(batch) -> tuple[float, int]:
 
 
 @torch.no_grad()
-def warm_up_observation_statistics(env, agent: Agent, frames: int) -> None:
+def warm_up_observation_statistics(env, agent: Agent, frames: int, action_repeat: int = 1) -> None:
     """Initialise the observation statistics from random actions before training (Burda et
     al. 2018, sec. 2.4): the env's normaliser learns as it steps, and the novelty model's
     own statistics take the normalised observations. The frames are not counted as training
-    frames and the batch is discarded."""
-    steps = max(1, math.ceil(frames / max(1, env.batch_size.numel())))
+    frames and the batch is discarded. ``frames`` counts simulator frames (``action_repeat``
+    of them per policy step)."""
+    steps = max(1, math.ceil(frames / (max(1, env.batch_size.numel()) * action_repeat)))
     rollout = env.rollout(max_steps=steps, break_when_any_done=False)
     if agent.novelty is not None:
         agent.novelty.model.update_obs_stats(rollout.get(("next", "observation")))
@@ -113,7 +114,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
         set_rng_state(checkpoint["rng"])
 
     if checkpoint is None and cfg.novelty.warmup_frames > 0:
-        warm_up_observation_statistics(env, agent, cfg.novelty.warmup_frames)
+        warm_up_observation_statistics(env, agent, cfg.novelty.warmup_frames, cfg.env.action_repeat)
 
     run_dir.mkdir(parents=True, exist_ok=True)
     save_config(cfg, run_dir / "config.yaml")
@@ -138,24 +139,28 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
             "policy": agent.policy.state_dict(), "rng": rng_state(), **agent.state_dict(),
         })
 
+    # frames = simulator frames; with env.action_repeat = k the collector's batches hold
+    # frames_per_batch / k policy steps (TorchRL's frame_skip convention)
+    repeat = cfg.env.action_repeat
     frames_per_batch = cfg.collector.frames_per_batch
+    steps_per_batch = frames_per_batch // repeat
     total_iterations = math.ceil(cfg.collector.total_frames / frames_per_batch)
     remaining = total_iterations - iteration
     progress = tqdm(total=total_iterations * frames_per_batch, initial=frames, unit="frames",
                     disable=not cfg.logger.progress_bar, dynamic_ncols=True)
     if remaining > 0:
-        collector = Collector(env, agent.collect_policy, frames_per_batch=frames_per_batch,
-                              total_frames=remaining * frames_per_batch, auto_register_policy_transforms=False)
+        collector = Collector(env, agent.collect_policy, frames_per_batch=steps_per_batch,
+                              total_frames=remaining * steps_per_batch, auto_register_policy_transforms=False)
         tick = time.perf_counter()
         for batch in collector:
             # ---- learn (advantages -> trust-region step(s) -> critic epochs [-> sync])
             row = agent.update(batch)
             iteration += 1
-            frames += batch.numel()
+            frames += batch.numel() * repeat
             now = time.perf_counter()
             wall_time += now - tick
             row.update(iteration=iteration, frames=frames, wall_time_s=round(wall_time, 3),
-                       fps=round(batch.numel() / (now - tick), 1), rss_mb=round(resident_memory_mb(), 1))
+                       fps=round(batch.numel() * repeat / (now - tick), 1), rss_mb=round(resident_memory_mb(), 1))
             row["train_return"], row["train_episodes"] = _finished_episode_return(batch)
             # ---- evaluate (deterministic target policy, extrinsic reward)
             if frames >= next_eval or iteration == total_iterations:
@@ -169,7 +174,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
             # ---- checkpoint
             if iteration % cfg.checkpoint.every_iterations == 0 or iteration == total_iterations:
                 write_checkpoint()
-            progress.update(batch.numel())
+            progress.update(batch.numel() * repeat)
             progress.set_postfix(fps=row["fps"], ret=row["train_return"], refresh=False)
             tick = time.perf_counter()
         collector.shutdown()
@@ -183,6 +188,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
         "env_backend": cfg.env.backend,
         "seed": cfg.seed,
         "frames": frames,
+        "action_repeat": repeat,
         "iterations": iteration,
         "warmup_frames": cfg.novelty.warmup_frames,
         "wall_time_s": round(wall_time, 3),
