@@ -12,3 +12,7 @@ export MUJOCO_GL=egl
 CONFIGS="sparse/trpo_cartpole sparse/trpo_rnd_cartpole sparse/dual_cartpole
 sparse/trpo_mountaincar sparse/trpo_rnd_mountaincar sparse/dual_mountaincar"
 python benchmarks/learning.py --tag sparse_500k --frames 500000 --seeds ${SEEDS:-0 1 2 3} --configs $CONFIGS
+# cartpole-swingup_sparse again with action repeat 4, 4096-frame batches and max_kl 0.02
+# (configs/sparse/*_cartpole_ar4.yaml): the levers of the seed-0 probes in BENCHMARKS.md section 3
+python benchmarks/learning.py --tag sparse_ar4_500k --frames 500000 --seeds ${SEEDS:-0 1 2 3} \
+  --configs sparse/trpo_cartpole_ar4 sparse/trpo_rnd_cartpole_ar4 sparse/dual_cartpole_ar4

@@ -1,0 +1,2 @@
+base: task_cartpole_ar4.yaml
+algorithm: trpo_exp
