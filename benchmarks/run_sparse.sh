@@ -16,3 +16,6 @@ python benchmarks/learning.py --tag sparse_500k --frames 500000 --seeds ${SEEDS:
 # (configs/sparse/*_cartpole_ar4.yaml): the levers of the seed-0 probes in BENCHMARKS.md section 3
 python benchmarks/learning.py --tag sparse_ar4_500k --frames 500000 --seeds ${SEEDS:-0 1 2 3} \
   --configs sparse/trpo_cartpole_ar4 sparse/trpo_rnd_cartpole_ar4 sparse/dual_cartpole_ar4
+# the same three at 2M frames, where Dual TRPO's seed-0 probe climbed to 479 and TRPO's to 85
+python benchmarks/learning.py --tag sparse_ar4_2M --frames 2000000 --seeds ${SEEDS:-0 1 2 3} \
+  --configs sparse/dual_cartpole_ar4 sparse/trpo_cartpole_ar4 sparse/trpo_rnd_cartpole_ar4

@@ -29,6 +29,8 @@ def settings(cfg: dict) -> str:
         "value.gamma": cfg["value"]["gamma"],
     }
     changed = [f"{k.split('.')[-1]} {flat[k]:g}" for k in SHOWN if flat[k] != DEFAULTS[k]]
+    if cfg["algorithm"] != "trpo" and cfg["novelty"]["beta"] != 0.5:  # configs/sparse/ sets beta 0.5
+        changed.append(f"beta {cfg['novelty']['beta']:g}")
     return ", ".join(changed) or "configs/sparse/ as is"
 
 
