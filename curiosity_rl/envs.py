@@ -495,7 +495,9 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True) -> TransformedEnv:
         obs_spec = env.observation_spec[OBS_KEY]
         shape = obs_spec.shape[len(env.batch_size):]
         env.append_transform(RunningObservationNorm(shape))
-    env.append_transform(StepCounter(max_steps=None if max_steps is None else int(max_steps)))
+    # max_episode_steps counts simulator steps: ceil(T / k) policy steps (gymnasium's own
+    # TimeLimit, inside the repeat, ends the same step; the dm-control path relies on this one)
+    env.append_transform(StepCounter(max_steps=None if max_steps is None else -(-int(max_steps) // action_repeat)))
     env.append_transform(RewardSum(in_keys=["reward"], out_keys=["episode_reward"]))
     # TorchRL puts every transform in eval mode when it is attached; the normaliser
     # learns only in training mode, so set the mode explicitly.

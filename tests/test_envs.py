@@ -1,6 +1,7 @@
 """Tests of curiosity_rl.envs on real gymnasium (MuJoCo) and dm-control tasks."""
 from __future__ import annotations
 
+import dataclasses
 import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -357,3 +358,19 @@ def test_dmc_action_repeat_ends_episodes_after_limit_over_repeat_policy_steps(nu
     assert td["next", "step_count"].max() == 250
     reward = td["next", "reward"]
     assert reward.min() >= 0 and reward.max() <= 4  # a sum of 4 sparse rewards in [0, 1]
+
+
+@pytest.mark.parametrize("cfg, policy_steps", [
+    (EnvConfig(backend="dmc", name="cartpole-swingup_sparse", max_episode_steps=20, action_repeat=4), 5),
+    (EnvConfig(backend="gym", name="Hopper-v5", max_episode_steps=10, action_repeat=3), 4),
+], ids=["dmc", "gym"])
+def test_max_episode_steps_counts_simulator_steps_under_action_repeat(cfg, policy_steps):
+    """A limit of T simulator steps ends the episode after ceil(T / k) policy steps."""
+    env = make_env(dataclasses.replace(cfg, normalize_obs=False), seed=0)
+    td = _rollout(env, 3 * policy_steps)
+    steps = td["next", "step_count"].squeeze(-1)
+    truncated = td["next", "truncated"].squeeze(-1)
+    assert steps.max() == policy_steps  # no episode runs past the limit
+    assert truncated.any() and (steps[truncated] == policy_steps).all()  # and the limit is what ends them
+    if cfg.backend == "dmc":  # cartpole never terminates: every episode is exactly the limit
+        assert td["next", "done"].squeeze(-1).nonzero().flatten().tolist()[:2] == [policy_steps - 1, 2 * policy_steps - 1]
