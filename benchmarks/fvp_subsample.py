@@ -11,7 +11,6 @@ step. Results: benchmarks/results/fvp_subsample_<date>.json.
 """
 from __future__ import annotations
 
-import copy
 import datetime as dt
 import json
 import os
