@@ -365,16 +365,10 @@ class _DMControlGymnasium:
         return _Env(*args, **kwargs)
 
 
-def _make_gymnasium(name: str, max_episode_steps: int | None, action_repeat: int):
-    kwargs = {} if max_episode_steps is None else {"max_episode_steps": int(max_episode_steps)}
-    import gymnasium
-
-    env = gymnasium.make(name, **kwargs)
-    return env if action_repeat == 1 else ActionRepeat(env, action_repeat)
-
-
-def _make_dmc_gymnasium(domain: str, task: str, lift_time_limit: bool, action_repeat: int):
-    env = _DMControlGymnasium(domain, task, lift_time_limit)
+def _repeated(make_one, action_repeat: int):
+    """``make_one()``, wrapped in :class:`ActionRepeat` when ``action_repeat > 1`` (with 1 the
+    wrapper would only add a Python call to every simulator step)."""
+    env = make_one()
     return env if action_repeat == 1 else ActionRepeat(env, action_repeat)
 
 
@@ -387,12 +381,17 @@ def _gymnasium_copy(backend: str, name: str, max_episode_steps: int | None, acti
     the suite's own limit (the ``StepCounter`` enforces it, as on the serial path).
     """
     if backend == "gym":
-        return functools.partial(_make_gymnasium, name, max_episode_steps, int(action_repeat))
-    if backend == "dmc":
+        import gymnasium
+
+        kwargs = {} if max_episode_steps is None else {"max_episode_steps": int(max_episode_steps)}
+        make_one = functools.partial(gymnasium.make, name, **kwargs)
+    elif backend == "dmc":
         domain, task = _split_dmc(name)
         lift = max_episode_steps is not None and _dmc_accepts_time_limit(domain, task)
-        return functools.partial(_make_dmc_gymnasium, domain, task, lift, int(action_repeat))
-    raise ValueError(f"unknown env backend {backend!r} (expected 'gym' or 'dmc')")
+        make_one = functools.partial(_DMControlGymnasium, domain, task, lift)
+    else:
+        raise ValueError(f"unknown env backend {backend!r} (expected 'gym' or 'dmc')")
+    return functools.partial(_repeated, make_one, int(action_repeat))
 
 
 def _sync_vector(make_one, num_envs: int) -> EnvBase:

@@ -156,11 +156,12 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
             # ---- learn (advantages -> trust-region step(s) -> critic epochs [-> sync])
             row = agent.update(batch)
             iteration += 1
-            frames += batch.numel() * repeat
+            batch_frames = batch.numel() * repeat  # simulator frames of this batch
+            frames += batch_frames
             now = time.perf_counter()
             wall_time += now - tick
             row.update(iteration=iteration, frames=frames, wall_time_s=round(wall_time, 3),
-                       fps=round(batch.numel() * repeat / (now - tick), 1), rss_mb=round(resident_memory_mb(), 1))
+                       fps=round(batch_frames / (now - tick), 1), rss_mb=round(resident_memory_mb(), 1))
             row["train_return"], row["train_episodes"] = _finished_episode_return(batch)
             # ---- evaluate (deterministic target policy, extrinsic reward)
             if frames >= next_eval or iteration == total_iterations:
@@ -174,7 +175,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
             # ---- checkpoint
             if iteration % cfg.checkpoint.every_iterations == 0 or iteration == total_iterations:
                 write_checkpoint()
-            progress.update(batch.numel() * repeat)
+            progress.update(batch_frames)
             progress.set_postfix(fps=row["fps"], ret=row["train_return"], refresh=False)
             tick = time.perf_counter()
         collector.shutdown()
