@@ -1,0 +1,143 @@
+#!/usr/bin/env python
+"""Refactor guard: a behaviour-preserving change must not move any learning number.
+
+    python benchmarks/refactor_guard.py --record   # before the change: reference metrics
+    python benchmarks/refactor_guard.py            # after it: compare, exit 1 on any drift
+
+Runs ``scripts/train.py`` (a subprocess, so the guard depends on nothing but the CLI) for
+20,480 frames on fixed seeds for each of trpo, ppo, trpo_exp and dual_trpo on gymnasium
+Hopper-v5, and Dual TRPO with the sparse-task settings (intrinsic critic, action repeat 4)
+on dm-control cartpole-swingup_sparse. Every column of the reference ``metrics.csv``
+except the timing ones (``wall_time_s``, ``fps``, ``rss_mb``) must be equal bit for bit
+(as printed by the CSV writer), and so must ``summary.json``'s final evaluation.
+
+Then, for each run, the run directory made by the *recording* code is resumed by the
+current code with two more iterations (``--resume``), which checks that checkpoints made
+before the change still load (``runs/guard/reference/``, kept from ``--record``), and the
+current run's own checkpoint is loaded the same way.
+
+Reference files: ``benchmarks/results/guard/<name>.csv`` and ``<name>_summary.json``.
+A column whose *meaning* a change redefines on purpose can be excluded with
+``--ignore COLUMN`` (say so in the commit and the issue note).
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+REFERENCE = ROOT / "benchmarks" / "results" / "guard"
+RUNS = ROOT / "runs" / "guard"
+TIMING = {"wall_time_s", "fps", "rss_mb"}
+FRAMES = 20480
+
+CASES = {
+    "trpo_hopper": ("configs/trpo_hopper.yaml", []),
+    "ppo_hopper": ("configs/ppo_hopper.yaml", []),
+    "trpo_nrnd_hopper": ("configs/trpo_nrnd_hopper.yaml", []),
+    "dual_hopper": ("configs/dual_hopper.yaml", []),
+    "dual_cartpole_ar4": ("configs/sparse/dual_cartpole_ar4.yaml", ["novelty.warmup_frames=4096"]),
+}
+SUMMARY_KEYS = ("frames", "iterations", "final_eval_return_mean", "final_eval_returns", "final_eval_lengths")
+
+
+def train(args: list[str]) -> None:
+    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "train.py"), *args], cwd=ROOT, env=env,
+                          capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise SystemExit(f"train.py {' '.join(args)} failed ({proc.returncode}): {proc.stderr.strip()[-2000:]}")
+
+
+def run_case(name: str, run_dir: Path) -> None:
+    config, extra = CASES[name]
+    if run_dir.exists():
+        shutil.rmtree(run_dir)
+    train(["--config", config, "seed=0", f"collector.total_frames={FRAMES}", "eval.every_frames=10240",
+           "eval.episodes=2", "logger.progress_bar=false", f"output_dir={run_dir}", *extra])
+
+
+def read_rows(path: Path) -> list[dict]:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def compare(name: str, run_dir: Path, ignore: set[str]) -> list[str]:
+    ref_rows = read_rows(REFERENCE / f"{name}.csv")
+    rows = read_rows(run_dir / "metrics.csv")
+    problems = []
+    if len(rows) != len(ref_rows):
+        problems.append(f"{name}: {len(rows)} rows, reference {len(ref_rows)}")
+    for i, (ref, new) in enumerate(zip(ref_rows, rows)):
+        for column, value in ref.items():
+            if column in TIMING or column in ignore:
+                continue
+            if column not in new:
+                problems.append(f"{name}: column {column!r} is gone")
+            elif new[column] != value:
+                problems.append(f"{name}: row {i + 1} {column}: {new[column]} != reference {value}")
+    ref_summary = json.loads((REFERENCE / f"{name}_summary.json").read_text())
+    summary = json.loads((run_dir / "summary.json").read_text())
+    for key in SUMMARY_KEYS:
+        if summary.get(key) != ref_summary.get(key):
+            problems.append(f"{name}: summary {key}: {summary.get(key)} != reference {ref_summary.get(key)}")
+    return problems
+
+
+def resume_check(name: str, run_dir: Path, tag: str) -> None:
+    """--resume a finished run for two more iterations (copy, so the original stays)."""
+    config = read_rows(run_dir / "metrics.csv")
+    frames = int(config[-1]["frames"])
+    per_iteration = frames // len(config)
+    copy = RUNS / f"resume_{tag}_{name}"
+    if copy.exists():
+        shutil.rmtree(copy)
+    shutil.copytree(run_dir, copy)
+    train(["--resume", str(copy), f"collector.total_frames={frames + 2 * per_iteration}"])
+    rows = read_rows(copy / "metrics.csv")
+    if len(rows) != len(config) + 2:
+        raise SystemExit(f"{name}: resumed {tag} run has {len(rows)} rows, expected {len(config) + 2}")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--record", action="store_true", help="write the reference files (before a refactor)")
+    parser.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES))
+    parser.add_argument("--ignore", nargs="*", default=[], help="columns excluded from the comparison")
+    args = parser.parse_args()
+    problems: list[str] = []
+    for name in args.cases:
+        if args.record:
+            run_dir = RUNS / "reference" / name
+            run_case(name, run_dir)
+            REFERENCE.mkdir(parents=True, exist_ok=True)
+            shutil.copy(run_dir / "metrics.csv", REFERENCE / f"{name}.csv")
+            summary = json.loads((run_dir / "summary.json").read_text())
+            (REFERENCE / f"{name}_summary.json").write_text(
+                json.dumps({k: summary[k] for k in SUMMARY_KEYS}, indent=1) + "\n")
+            print(f"recorded {name}", flush=True)
+            continue
+        run_dir = RUNS / "current" / name
+        run_case(name, run_dir)
+        found = compare(name, run_dir, set(args.ignore))
+        resume_check(name, run_dir, "current")
+        reference_dir = RUNS / "reference" / name
+        if reference_dir.exists():
+            resume_check(name, reference_dir, "reference")
+        else:
+            print(f"{name}: no reference run directory to resume (recorded on another machine)", flush=True)
+        print(f"{name}: {'OK' if not found else f'{len(found)} differences'}", flush=True)
+        problems += found
+    for line in problems[:50]:
+        print(line)
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
