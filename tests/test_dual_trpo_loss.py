@@ -241,3 +241,20 @@ def test_mismatched_or_shared_critic_keys_are_refused():
         DualTRPOLoss(make_gaussian_actor(SPEC, ACT), make_value_network(SPEC),
                      make_gaussian_actor(SPEC, ACT, hidden_sizes=(3,)),
                      make_value_network(SPEC, out_key="target_state_value"))
+
+
+def test_actor_only_sync_leaves_each_critic_on_its_own_reward():
+    loss = make_dual(sync_every=1, sync_critic=False)
+    td = collect(loss.behavior_actor)
+    perturb(loss.target_actor, seed=1)
+    perturb(loss.target_critic, seed=2)
+    behavior_critic_before = get_flat_params(list(loss.behavior_critic.parameters()))
+    assert bool(loss.synchronize(td)["synced"])
+    for p, q in zip(loss.behavior_actor.parameters(), loss.target_actor.parameters()):
+        assert torch.equal(p, q)
+    assert torch.equal(get_flat_params(list(loss.behavior_critic.parameters())), behavior_critic_before)
+    assert not torch.equal(behavior_critic_before, get_flat_params(list(loss.target_critic.parameters())))
+    # at construction both start equal whatever sync_critic says
+    fresh = make_dual(sync_critic=False)
+    for p, q in zip(fresh.behavior_critic.parameters(), fresh.target_critic.parameters()):
+        assert torch.equal(p, q)

@@ -81,6 +81,10 @@ class DualTRPOLoss(LossModule):
             behaviour finds a reward and every scheduled sync resets the exploration.
         sync_kl: if set, also synchronise when the mean KL(π || μ) on the batch exceeds it
             (the report's proposed future work, bounding the importance-weight variance).
+        sync_critic: whether a sync also copies the target's critic into the behaviour's
+            (default ``True``, the report's line 17). The target critic values r alone and the
+            behaviour critic r + β·r_int, so after a full sync μ's baseline is off by the
+            intrinsic part; ``False`` copies the actor only, and each critic keeps its reward.
         sync_at_start: copy target into behaviour at construction so both start equal.
 
     Use: ``loss.value_estimator(batch)`` writes both advantages,
@@ -160,6 +164,7 @@ class DualTRPOLoss(LossModule):
         vtrace_c_thresh: float = 1.0,
         sync_every: int | None = 10,
         sync_kl: float | None = None,
+        sync_critic: bool = True,
         sync_at_start: bool = True,
     ):
         if target_value_estimator not in ("gae", "vtrace"):
@@ -197,11 +202,12 @@ class DualTRPOLoss(LossModule):
         self.vtrace_c_thresh = float(vtrace_c_thresh)
         self.sync_every = None if sync_every is None else int(sync_every)
         self.sync_kl = sync_kl
+        self.sync_critic = bool(sync_critic)
         self.register_buffer("iteration", torch.zeros((), dtype=torch.long))
         self.register_buffer("num_syncs", torch.zeros((), dtype=torch.long))
         self.set_keys(value=behavior_critic.out_keys[0], target_value=target_critic.out_keys[0])
         if sync_at_start:
-            self.sync()
+            self.sync(critic=True)
 
     # ------------------------------------------------------------------ parts
     @property
@@ -370,10 +376,14 @@ class DualTRPOLoss(LossModule):
 
     # ----------------------------------------------------------------- sync
     @torch.no_grad()
-    def sync(self) -> None:
+    def sync(self, critic: bool | None = None) -> None:
         """θ ← θ̃, φ ← φ̃ (Algorithm 4 line 17): exact in-place copies, so a collector
-        holding the behaviour actor acts with the target's weights from now on."""
-        for dst, src in ((self.behavior_actor, self.target_actor), (self.behavior_critic, self.target_critic)):
+        holding the behaviour actor acts with the target's weights from now on. The critic
+        is copied when ``critic`` (default: ``sync_critic``) is true."""
+        pairs = [(self.behavior_actor, self.target_actor)]
+        if self.sync_critic if critic is None else critic:
+            pairs.append((self.behavior_critic, self.target_critic))
+        for dst, src in pairs:
             for p_dst, p_src in zip(dst.parameters(), src.parameters()):
                 p_dst.copy_(p_src)
             for b_dst, b_src in zip(dst.buffers(), src.buffers()):

@@ -380,6 +380,7 @@ def build_agent(cfg, env) -> Agent:
             target_value_estimator=dual.target_value_estimator,
             sync_every=dual.sync_every,
             sync_kl=dual.sync_kl,
+            sync_critic=dual.sync_critic,
             **trust_region,
         )
         if novelty.stream is not None:  # the behaviour's own critic learns the extrinsic part only

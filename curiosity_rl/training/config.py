@@ -207,6 +207,8 @@ class DualConfig:
                                 "iterations (>= 1); null = no schedule (sync only on sync_kl, or never)", ge=1)
     sync_kl: float | None = _f(None, "also sync when the mean KL(target || exploration) on the batch "
                                "exceeds this; null = sync on the sync_every schedule only", gt=0)
+    sync_critic: bool = _f(True, "a sync also copies the target's critic (a value of r alone) into the "
+                           "exploration policy's (a value of r + beta*r_int); false = copy the actor only")
     is_clip: float | None = _f(None, "truncation c of the target's importance ratio, min(pi/mu, c); "
                                "null = untruncated (the report's eq. 6.2)", gt=0)
     target_value_estimator: str = _f("gae", "regression targets of the target critic: GAE on the behaviour data, "
