@@ -59,9 +59,9 @@ def test_value_estimator_and_losses_on_any_batch_shape(batch_shape):
     loss.value_estimator(td)
     assert td["advantage"].shape == (*batch_shape, 1)
     out = loss(td)
-    assert set(out.keys()) == {"loss_objective", "loss_critic", "kl", "entropy", "explained_variance"}
+    assert set(out.keys()) == {"loss_objective", "loss_critic", "kl_approx", "entropy", "explained_variance"}
     assert out["loss_objective"].requires_grad and out["loss_critic"].requires_grad
-    assert not out["kl"].requires_grad and abs(out["kl"].item()) < 1e-6  # nothing moved yet
+    assert not out["kl_approx"].requires_grad and abs(out["kl_approx"].item()) < 1e-6  # nothing moved yet
     # loss_critic reaches only the critic
     out["loss_critic"].backward()
     assert all(p.grad is None for p in actor.parameters())
@@ -69,7 +69,7 @@ def test_value_estimator_and_losses_on_any_batch_shape(batch_shape):
     info = loss.trust_region_step(td)
     assert info["accepted"].item()
     assert 0 < info["kl"].item() <= loss.max_kl
-    assert loss(td)["kl"].item() > 0  # forward's kl is measured from the collecting policy
+    assert loss(td)["kl_approx"].item() > 0  # forward's kl is measured from the collecting policy
 
 
 def test_set_keys_is_honoured_by_step_estimator_and_forward():

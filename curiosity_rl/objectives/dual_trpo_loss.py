@@ -27,28 +27,35 @@ from torchrl.objectives import LossModule
 from torchrl.objectives.utils import ValueEstimators
 from torchrl.objectives.value.functional import vtrace_advantage_estimate
 
+from curiosity_rl.objectives.off_policy_advantage import truncated_trace_gae
 from curiosity_rl.objectives.trpo_loss import TRPOLoss
 
 __all__ = ["DualTRPOLoss"]
 
 
 class _DualValueEstimator(nn.Module):
-    """Runs the behaviour's and the target's estimators on one batch; optionally replaces
-    the target critic's regression targets by V-trace targets (Espeholt et al. 2018)."""
+    """Runs the behaviour's and the target's estimators on one batch; then, by
+    ``target_value_estimator``, replaces the target critic's regression targets by V-trace
+    targets (Espeholt et al. 2018), or the target's advantages *and* critic targets by
+    truncated-trace GAE (:func:`truncated_trace_gae`)."""
 
-    def __init__(self, loss: "DualTRPOLoss", behavior: nn.Module, target: nn.Module, gamma: float | None):
+    def __init__(self, loss: "DualTRPOLoss", behavior: nn.Module, target: nn.Module, gamma: float, lmbda: float):
         super().__init__()
         self.behavior = behavior
         self.target = target
         self.gamma = gamma
+        self.lmbda = lmbda
         self._loss = [loss]  # a list, so the loss is not registered as a submodule (cycle)
 
     @torch.no_grad()
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         self.behavior(tensordict)
         self.target(tensordict)
-        if self.gamma is not None:
+        mode = self._loss[0].target_value_estimator
+        if mode == "vtrace":
             self._loss[0]._write_vtrace_targets(tensordict, self.gamma)
+        elif mode == "traced_gae":
+            self._loss[0]._write_traced_gae(tensordict, self.gamma, self.lmbda)
         return tensordict
 
 
@@ -69,10 +76,12 @@ class DualTRPOLoss(LossModule):
         loss_critic_type, fvp_subsample: as in :class:`TRPOLoss`, shared by both steps.
         is_clip: truncation c of the target's importance ratio, min(π/μ, c); ``None``
             (default) is the report's untruncated eq. 6.2.
-        target_value_estimator: ``"gae"`` (default, the report: GAE on μ's data) or
+        target_value_estimator: ``"gae"`` (default, the report: GAE on μ's data),
             ``"vtrace"`` (the target critic regresses on V-trace targets, which correct
-            for the mismatch between π and μ; the policy step keeps GAE advantages, which
-            the surrogate already importance-weights).
+            for the mismatch between π and μ; the policy step keeps GAE advantages), or
+            ``"traced_gae"`` (both the policy step's advantages and the critic's targets
+            from GAE whose traces are cut by min(1, π/μ) per step: GePPO's off-policy
+            GAE, Queeney et al. 2021; :mod:`~curiosity_rl.objectives.off_policy_advantage`).
         vtrace_rho_thresh, vtrace_c_thresh: ρ̄ and c̄ of V-trace (default 1, 1).
         sync_every: copy the target's actor and critic into the behaviour's every this many
             iterations (Algorithm 4 line 17). Default 10. ``None``: no schedule, so the
@@ -86,6 +95,14 @@ class DualTRPOLoss(LossModule):
             behaviour critic r + β·r_int, so after a full sync μ's baseline is off by the
             intrinsic part; ``False`` copies the actor only, and each critic keeps its reward.
         sync_at_start: copy target into behaviour at construction so both start equal.
+        behavior_kl_coef: λ of a divergence penalty in μ's step, which maximises
+            L_μ(θ) - λ·mean KL(μ_θ ‖ π_θ̃) inside μ's trust region, π held fixed (DeRL:
+            Schäfer et al. 2022, sec. 4, bound the explorer's divergence from the
+            exploiter). ``0`` (default, the report) is no penalty.
+        ess_min: effective-sample-size guard. When the ESS of the target's importance
+            weights on the batch is below ``ess_min`` (in (0, 1]), the target's trust
+            region shrinks to δ·ESS/ess_min for that step (GePPO, Queeney et al. 2021,
+            choose how far to trust off-policy data by its ESS). ``None`` (default): off.
 
     Use: ``loss.value_estimator(batch)`` writes both advantages,
     :meth:`trust_region_step` takes both policy steps, ``loss(batch)["loss_critic"]``
@@ -166,9 +183,16 @@ class DualTRPOLoss(LossModule):
         sync_kl: float | None = None,
         sync_critic: bool = True,
         sync_at_start: bool = True,
+        behavior_kl_coef: float = 0.0,
+        ess_min: float | None = None,
     ):
-        if target_value_estimator not in ("gae", "vtrace"):
-            raise ValueError(f"target_value_estimator must be 'gae' or 'vtrace', got {target_value_estimator!r}")
+        if target_value_estimator not in ("gae", "vtrace", "traced_gae"):
+            raise ValueError(
+                f"target_value_estimator must be 'gae', 'vtrace' or 'traced_gae', got {target_value_estimator!r}")
+        if not behavior_kl_coef >= 0:
+            raise ValueError(f"behavior_kl_coef must be >= 0, got {behavior_kl_coef}")
+        if ess_min is not None and not 0 < ess_min <= 1:
+            raise ValueError(f"ess_min must be in (0, 1] or None, got {ess_min}")
         if sync_every is not None and sync_every < 1:
             raise ValueError(f"sync_every must be >= 1 or None, got {sync_every}")
         if sync_kl is not None and not sync_kl > 0:
@@ -203,6 +227,8 @@ class DualTRPOLoss(LossModule):
         self.sync_every = None if sync_every is None else int(sync_every)
         self.sync_kl = sync_kl
         self.sync_critic = bool(sync_critic)
+        self.behavior_kl_coef = float(behavior_kl_coef)
+        self.ess_min = ess_min
         self.register_buffer("iteration", torch.zeros((), dtype=torch.long))
         self.register_buffer("num_syncs", torch.zeros((), dtype=torch.long))
         self.set_keys(value=behavior_critic.out_keys[0], target_value=target_critic.out_keys[0])
@@ -263,11 +289,11 @@ class DualTRPOLoss(LossModule):
         value_type = value_type or self.default_value_estimator
         self.behavior_loss.make_value_estimator(value_type, **hyperparams)
         self.target_loss.make_value_estimator(value_type, **hyperparams)
-        gamma = None
-        if self.target_value_estimator == "vtrace":
-            gamma = float(hyperparams.get("gamma", self.target_loss.value_estimator.gamma))
+        estimator = self.target_loss.value_estimator
+        gamma = float(hyperparams.get("gamma", getattr(estimator, "gamma", 0.99)))
+        lmbda = float(hyperparams.get("lmbda", getattr(estimator, "lmbda", 1.0)))
         self._value_estimator = _DualValueEstimator(
-            self, self.behavior_loss.value_estimator, self.target_loss.value_estimator, gamma
+            self, self.behavior_loss.value_estimator, estimator, gamma, lmbda
         )
         self.value_type = value_type
         return self
@@ -280,17 +306,12 @@ class DualTRPOLoss(LossModule):
         fresh sample of π instead, so we compute the log-probabilities here).
         """
         keys = self.tensor_keys
-        log_pi = self.target_loss._log_prob(self.target_loss.get_dist(tensordict), tensordict)
-        log_mu = tensordict.get(keys.sample_log_prob)
-        critic = self.target_critic
-        value = critic(tensordict.select(*critic.in_keys, strict=False)).get(keys.target_value)
-        next_td = tensordict.get("next")
-        next_value = critic(next_td.select(*critic.in_keys, strict=False)).get(keys.target_value)
+        log_ratio, value, next_value = self._target_values(tensordict)
         reward = tensordict.get(("next", keys.reward))
         _, value_target = vtrace_advantage_estimate(
             gamma,
-            log_pi.unsqueeze(-1),
-            log_mu.unsqueeze(-1),
+            log_ratio,
+            torch.zeros_like(log_ratio),
             value,
             next_value,
             reward,
@@ -300,6 +321,31 @@ class DualTRPOLoss(LossModule):
             c_thresh=self.vtrace_c_thresh,
             time_dim=tensordict.ndim - 1,
         )
+        tensordict.set(keys.target_value_target, value_target)
+
+    def _target_values(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """log π_θ̃(a|s) - log μ(a|s) of the stored actions, V'(s) and V'(s')."""
+        keys = self.tensor_keys
+        log_pi = self.target_loss._log_prob(self.target_loss.get_dist(tensordict), tensordict)
+        log_ratio = (log_pi - tensordict.get(keys.sample_log_prob)).unsqueeze(-1)
+        critic = self.target_critic
+        value = critic(tensordict.select(*critic.in_keys, strict=False)).get(keys.target_value)
+        next_td = tensordict.get("next")
+        next_value = critic(next_td.select(*critic.in_keys, strict=False)).get(keys.target_value)
+        return log_ratio, value, next_value
+
+    def _write_traced_gae(self, tensordict: TensorDictBase, gamma: float, lmbda: float) -> None:
+        """The target's advantages and critic targets by truncated-trace GAE (GePPO)."""
+        keys = self.tensor_keys
+        log_ratio, value, next_value = self._target_values(tensordict)
+        advantage, value_target = truncated_trace_gae(
+            gamma, lmbda, value, next_value,
+            tensordict.get(("next", keys.reward)),
+            tensordict.get(("next", keys.done)),
+            tensordict.get(("next", keys.terminated)),
+            log_ratio,
+        )
+        tensordict.set(keys.target_advantage, advantage)
         tensordict.set(keys.target_value_target, value_target)
 
     # ------------------------------------------------------------ the updates
@@ -316,31 +362,58 @@ class DualTRPOLoss(LossModule):
         td = tensordict.reshape(-1)
         return kl_divergence(self.target_loss.get_dist(td), self.behavior_loss.get_dist(td)).mean()
 
+    def behavior_divergence(self, tensordict: TensorDictBase) -> torch.Tensor:
+        """mean KL(μ_θ(·|s) ‖ π_θ̃(·|s)) over the batch's states, differentiable w.r.t. μ's
+        parameters only (π detached): the quantity ``behavior_kl_coef`` penalises."""
+        td = tensordict.reshape(-1)
+        with torch.no_grad():
+            target_dist = self.target_loss.get_dist(td)
+        return kl_divergence(self.behavior_loss.get_dist(td), target_dist).mean()
+
+    def _divergence_penalty(self, tensordict: TensorDictBase):
+        """λ·KL(μ_θ ‖ π_θ̃) as a function of μ's current parameters, for μ's line search."""
+        if self.behavior_kl_coef == 0:
+            return None
+        td = tensordict.reshape(-1)
+        with torch.no_grad():
+            target_dist = self.target_loss.get_dist(td)
+
+        def penalty() -> torch.Tensor:
+            return self.behavior_kl_coef * kl_divergence(self.behavior_loss.get_dist(td), target_dist).mean()
+
+        return penalty
+
     def trust_region_step(self, tensordict: TensorDictBase) -> TensorDictBase:
         """Both policy updates of one iteration, in place.
 
-        * behaviour: TRPO on the combined-reward advantages (Algorithm 4 lines 9-12);
+        * behaviour: TRPO on the combined-reward advantages (Algorithm 4 lines 9-12),
+          minus ``behavior_kl_coef``·KL(μ ‖ π) when that is set;
         * target: TRPO on the extrinsic advantages Â' with the importance-weighted
           surrogate mean[π_θ̃/μ_θ · Â'] (eq. 6.2, lines 13-16); its trust region bounds
-          KL(π_before || π_after).
+          KL(π_before || π_after), of radius δ, or δ·ESS/ess_min under the ESS guard.
 
         Returns detached diagnostics: ``behavior_*`` and ``target_*`` for each step's
         ``kl``, ``accepted``, ``line_search_steps``, ``surrogate_improvement``,
         ``step_norm``; the importance ratios of the target before its step
         (``is_ratio_mean``, ``is_ratio_max``, and ``ess``, the effective sample size
-        (Σc)²/(N·Σc²) in (0, 1]); and ``kl_target_behavior`` = KL(π || μ_collect).
+        (Σc)²/(N·Σc²) in (0, 1]); ``kl_target_behavior`` = KL(π || μ_collect); and
+        ``target_max_kl``, the radius the target's step used.
         """
         with torch.no_grad():
             weights = self.importance_weights(tensordict)
             ess = weights.sum().pow(2) / (weights.numel() * weights.pow(2).sum()).clamp_min(1e-12)
             kl_pi_mu = self.kl_target_behavior(tensordict)
-        behavior = self.behavior_loss.trust_region_step(tensordict)
-        target = self.target_loss.trust_region_step(tensordict)
+        behavior = self.behavior_loss.trust_region_step(tensordict, penalty_fn=self._divergence_penalty(tensordict))
+        target_max_kl = self.target_loss.max_kl
+        if self.ess_min is not None and float(ess) < self.ess_min:
+            target_max_kl *= float(ess) / self.ess_min
+        target = self.target_loss.trust_region_step(tensordict, max_kl=target_max_kl)
         out = TensorDict(
             is_ratio_mean=weights.mean(),
             is_ratio_max=weights.max(),
             ess=ess,
             kl_target_behavior=kl_pi_mu,
+            target_max_kl=torch.tensor(target_max_kl),
             batch_size=[],
         )
         for name in ("kl", "accepted", "line_search_steps", "surrogate_improvement", "expected_improvement",
@@ -349,12 +422,12 @@ class DualTRPOLoss(LossModule):
             out.set(f"target_{name}", target.get(name))
         return out
 
-    def loss_critic(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """Both critics' value losses (Algorithm 4 lines 12 and 16, "as in TRPO"):
-        returns (behaviour + target, detached behaviour, detached target)."""
-        behavior = self.behavior_loss.loss_critic(tensordict)
-        target = self.target_loss.loss_critic(tensordict)
-        return behavior + target, behavior.detach(), target.detach()
+    def loss_critic(self, tensordict: TensorDictBase) -> torch.Tensor:
+        """Both critics' value losses summed, each differentiable w.r.t. its own critic only
+        (Algorithm 4 lines 12 and 16, "as in TRPO"); the same return type as
+        :meth:`TRPOLoss.loss_critic`. Each part alone: ``loss.behavior_loss.loss_critic(td)``,
+        ``loss.target_loss.loss_critic(td)``."""
+        return self.behavior_loss.loss_critic(tensordict) + self.target_loss.loss_critic(tensordict)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         """Both losses on a (mini)batch: ``loss_objective`` = -L_μ - L_π (each

@@ -8,6 +8,7 @@ it, following TorchRL's ``ClipPPOLoss`` conventions so it drops into the same lo
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import torch
 from tensordict import TensorDict, TensorDictBase
@@ -17,6 +18,7 @@ from torch.distributions import kl_divergence
 from torchrl.objectives import LossModule
 from torchrl.objectives.utils import ValueEstimators, dispatch_value_estimator, distance_loss
 
+from curiosity_rl.objectives.diagnostics import explained_variance
 from curiosity_rl.objectives.trust_region import importance_weighted_surrogate, natural_gradient_step
 
 __all__ = ["TRPOLoss"]
@@ -71,7 +73,7 @@ class TRPOLoss(LossModule):
         >>> bool(info["kl"] <= 0.01)
         True
         >>> sorted(loss(td).keys())
-        ['entropy', 'explained_variance', 'kl', 'loss_critic', 'loss_objective']
+        ['entropy', 'explained_variance', 'kl_approx', 'loss_critic', 'loss_objective']
     """
 
     @dataclass
@@ -194,7 +196,7 @@ class TRPOLoss(LossModule):
 
     @property
     def out_keys(self):
-        return ["loss_objective", "loss_critic", "kl", "entropy", "explained_variance"]
+        return ["loss_objective", "loss_critic", "kl_approx", "entropy", "explained_variance"]
 
     def make_value_estimator(self, value_type: ValueEstimators = None, **hyperparams):
         """Build the estimator that writes advantages and value targets (default GAE).
@@ -244,12 +246,30 @@ class TRPOLoss(LossModule):
             advantage = (advantage - advantage.mean()) / advantage.std().clamp_min(1e-8)
         return advantage
 
+    def _sample_log_prob(self, tensordict: TensorDictBase) -> torch.Tensor:
+        """log q(a|s) of the collecting policy, detached; a clear error when it is missing."""
+        key = self.tensor_keys.sample_log_prob
+        log_prob = tensordict.get(key, None)
+        if log_prob is None:
+            raise KeyError(
+                f"TRPOLoss: no sample log-probability under {key!r}. It is written by the actor "
+                "when it collects (a ProbabilisticActor with return_log_prob=True, e.g. "
+                "make_gaussian_actor), or set_keys(sample_log_prob=...) to the key your actor writes."
+            )
+        return log_prob.detach()
+
     def _log_prob(self, dist, tensordict: TensorDictBase) -> torch.Tensor:
         # detached: an action sampled with rsample outside no_grad would otherwise carry
         # θ-dependence that cancels the score function
         return dist.log_prob(tensordict.get(self.tensor_keys.action).detach())
 
-    def trust_region_step(self, tensordict: TensorDictBase) -> TensorDictBase:
+    def trust_region_step(
+        self,
+        tensordict: TensorDictBase,
+        *,
+        penalty_fn: Callable[[], torch.Tensor] | None = None,
+        max_kl: float | None = None,
+    ) -> TensorDictBase:
         """One natural-gradient update of the actor, in place (Algorithm 1 lines 7-9).
 
         1. ĝ = ∇_θ L(θ) with L the importance-ratio surrogate (eq. 4.6; line 7);
@@ -261,6 +281,11 @@ class TRPOLoss(LossModule):
         Args:
             tensordict: a batch of any shape ([T], [envs, T], ...) holding the actor's
                 inputs, ``action``, ``sample_log_prob`` and ``advantage``.
+            penalty_fn: optional differentiable scalar of the actor's current parameters,
+                subtracted from the surrogate: the step maximises L(θ) - penalty(θ) in the
+                same trust region (Dual TRPO's divergence penalty on μ uses it).
+            max_kl: this step's trust-region radius δ instead of ``self.max_kl`` (Dual
+                TRPO's effective-sample-size guard shrinks the target's step with it).
 
         Returns:
             A TensorDict of detached diagnostics: ``kl``, ``surrogate_improvement``,
@@ -269,7 +294,7 @@ class TRPOLoss(LossModule):
         """
         td = tensordict.reshape(-1)
         advantage = self._advantage(td)
-        behavior_log_prob = td.get(self.tensor_keys.sample_log_prob).detach()
+        behavior_log_prob = self._sample_log_prob(td)
         with torch.no_grad():
             old_dist = self.get_dist(td)
         entropy = old_dist.entropy().mean()
@@ -283,7 +308,8 @@ class TRPOLoss(LossModule):
 
         def surrogate_fn() -> torch.Tensor:
             log_prob = self._log_prob(self.get_dist(td), td)
-            return importance_weighted_surrogate(log_prob, behavior_log_prob, advantage, self.is_clip)
+            surrogate = importance_weighted_surrogate(log_prob, behavior_log_prob, advantage, self.is_clip)
+            return surrogate if penalty_fn is None else surrogate - penalty_fn()
 
         def kl_fn() -> torch.Tensor:
             return kl_divergence(old_dist, self.get_dist(td)).mean()
@@ -295,7 +321,7 @@ class TRPOLoss(LossModule):
             list(self.actor_network.parameters()),
             surrogate_fn,
             kl_fn,
-            max_kl=self.max_kl,
+            max_kl=self.max_kl if max_kl is None else float(max_kl),
             cg_iters=self.cg_iters,
             cg_damping=self.cg_damping,
             backtrack_coef=self.backtrack_coef,
@@ -333,17 +359,27 @@ class TRPOLoss(LossModule):
         return distance_loss(value, target, loss_function=self.loss_critic_type).mean()
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        """Losses on a (mini)batch.
+        """Losses on a (mini)batch, with :class:`~torchrl.objectives.ClipPPOLoss`'s contract.
+
+        If the batch holds no advantage, the loss's value estimator writes it first (on a
+        shallow copy, so the caller's batch is left as it was), as ClipPPOLoss does; call
+        ``loss.value_estimator(batch)`` on the whole batch beforehand to compute GAE over
+        complete trajectories rather than a minibatch.
 
         Returns a TensorDict with ``loss_objective`` = -L(θ) (eq. 4.6, differentiable
         w.r.t. the actor), ``loss_critic`` (differentiable w.r.t. the critic only), and
-        detached ``kl`` (mean KL from the collecting policy, rebuilt from the batch's
-        stored distribution parameters, to the current actor), ``entropy`` and
-        ``explained_variance``.
+        detached diagnostics named as ClipPPOLoss names them: ``kl_approx`` (mean KL from
+        the collecting policy to the current actor: exact, from the batch's stored
+        distribution parameters, when they are there; else the sample estimate
+        mean[log q - log π], ClipPPOLoss's), ``entropy`` and ``explained_variance``.
         """
+        if tensordict.get(self.tensor_keys.advantage, None) is None:
+            tensordict = tensordict.clone(False)
+            with torch.no_grad():
+                self.value_estimator(tensordict)
         dist = self.get_dist(tensordict)
         log_prob = self._log_prob(dist, tensordict)
-        behavior_log_prob = tensordict.get(self.tensor_keys.sample_log_prob)
+        behavior_log_prob = self._sample_log_prob(tensordict)
         surrogate = importance_weighted_surrogate(
             log_prob, behavior_log_prob, self._advantage(tensordict), self.is_clip
         )
@@ -357,11 +393,11 @@ class TRPOLoss(LossModule):
             else:  # no stored distribution: estimate KL(q || π) from the log-ratio
                 kl = (behavior_log_prob - log_prob).mean()
             entropy = dist.entropy().mean()
-            explained = 1 - (target - value).var() / target.var().clamp_min(1e-8)
+            explained = explained_variance(value, target)
         return TensorDict(
             loss_objective=-surrogate,
             loss_critic=loss_critic,
-            kl=kl.detach(),
+            kl_approx=kl.detach(),
             entropy=entropy.detach(),
             explained_variance=explained.detach(),
             batch_size=[],

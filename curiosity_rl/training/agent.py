@@ -23,6 +23,7 @@ from torch import nn
 from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
 from curiosity_rl.modules import AutoencoderNovelty, RNDNovelty, make_gaussian_actor, make_value_network
+from curiosity_rl.objectives.diagnostics import explained_variance
 from curiosity_rl.objectives import DualTRPOLoss, IntrinsicAdvantage, NoveltyLoss, TRPOLoss
 from curiosity_rl.transforms import NoveltyRewardTransform
 
@@ -51,8 +52,7 @@ def metric_columns(algorithm: str) -> list[str]:
 
 
 def _explained_variance(batch: TensorDictBase, value_key, target_key) -> float:
-    value, target = batch.get(value_key), batch.get(target_key)
-    return float(1 - (target - value).var() / target.var().clamp_min(1e-8))
+    return float(explained_variance(batch.get(value_key), batch.get(target_key)))
 
 
 def fit_critic(critic_loss, optimizer, batch: TensorDictBase, keys, epochs: int, minibatch_size: int) -> float:
@@ -264,14 +264,16 @@ class Agent:
         explained_target = _explained_variance(batch, keys.target_value, keys.target_value_target)
         info = self.loss.trust_region_step(batch)  # lines 11-12 and 15-16 (policy steps)
         critic_loss, critic_keys = self._with_intrinsic_critic(
-            lambda mb: self.loss.loss_critic(mb)[0],
+            self.loss.loss_critic,
             [*self.loss.behavior_critic.in_keys, *self.loss.target_critic.in_keys, keys.value_target,
              keys.target_value_target],
         )
         fit_critic(critic_loss, self.optimizers["critic"], batch, set(critic_keys), value.epochs,
                    value.minibatch_size)
         with torch.no_grad():
-            _, behavior_value_loss, target_value_loss = self.loss.loss_critic(batch.reshape(-1))
+            flat = batch.reshape(-1)
+            behavior_value_loss = self.loss.behavior_loss.loss_critic(flat)
+            target_value_loss = self.loss.target_loss.loss_critic(flat)
         sync = self.loss.synchronize(batch)  # line 17
         return {
             "kl": float(info["behavior_kl"]),
@@ -381,6 +383,8 @@ def build_agent(cfg, env) -> Agent:
             sync_every=dual.sync_every,
             sync_kl=dual.sync_kl,
             sync_critic=dual.sync_critic,
+            behavior_kl_coef=dual.behavior_kl_coef,
+            ess_min=dual.ess_min,
             **trust_region,
         )
         if novelty.stream is not None:  # the behaviour's own critic learns the extrinsic part only

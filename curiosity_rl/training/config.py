@@ -211,9 +211,14 @@ class DualConfig:
                            "exploration policy's (a value of r + beta*r_int); false = copy the actor only")
     is_clip: float | None = _f(None, "truncation c of the target's importance ratio, min(pi/mu, c); "
                                "null = untruncated (the report's eq. 6.2)", gt=0)
-    target_value_estimator: str = _f("gae", "regression targets of the target critic: GAE on the behaviour data, "
-                                     "or V-trace (corrects for the target/behaviour mismatch)",
-                                     choices=("gae", "vtrace"))
+    target_value_estimator: str = _f("gae", "the target's estimator: 'gae' (GAE on the behaviour data, the report), "
+                                     "'vtrace' (V-trace critic targets, GAE advantages), or 'traced_gae' "
+                                     "(advantages and critic targets from GAE with traces cut by min(1, pi/mu))",
+                                     choices=("gae", "vtrace", "traced_gae"))
+    behavior_kl_coef: float = _f(0.0, "lambda of a KL(mu || pi) penalty in the exploration policy's step "
+                                 "(DeRL); 0 = none (the report)", ge=0)
+    ess_min: float | None = _f(None, "effective-sample-size guard: below this ESS the target's trust region "
+                               "shrinks to max_kl * ESS / ess_min; null = off", gt=0, le=1)
 
 
 @dataclass

@@ -1,0 +1,161 @@
+"""Dual TRPO's mechanisms beyond the report (issue 16): the divergence penalty on μ, the
+truncated-trace GAE of the target, the effective-sample-size guard."""
+import pytest
+import torch
+from torchrl.objectives import ValueEstimators
+from torchrl.objectives.value.functional import generalized_advantage_estimate
+
+from curiosity_rl.objectives.off_policy_advantage import truncated_trace_gae
+from test_dual_trpo_loss import collect, make_dual, perturb
+
+
+# ------------------------------------------------------------------ divergence penalty
+def test_kl_penalty_gradient_matches_the_closed_form_gaussian_kl():
+    loss = make_dual(behavior_kl_coef=1.0)
+    perturb(loss.target_actor, seed=3)
+    td = collect(loss.behavior_actor).reshape(-1)
+    params = list(loss.behavior_actor.parameters())
+    ours = torch.autograd.grad(loss.behavior_divergence(td), params)
+    # KL(N(m1, s1²) || N(m2, s2²)) = log s2/s1 + (s1² + (m1 - m2)²) / (2 s2²) - 1/2, per dim
+    mu = loss.behavior_loss.get_dist(td)
+    with torch.no_grad():
+        pi = loss.target_loss.get_dist(td)
+    m1, s1, m2, s2 = mu.mean, mu.stddev, pi.mean, pi.stddev
+    closed = (torch.log(s2 / s1) + (s1**2 + (m1 - m2) ** 2) / (2 * s2**2) - 0.5).sum(-1).mean()
+    exact = torch.autograd.grad(closed, params)
+    for a, b in zip(ours, exact):
+        torch.testing.assert_close(a, b, rtol=1e-10, atol=1e-12)
+    # and the log-std gradient by hand: d/d log s1 = -1 + s1² / s2² (state-independent std)
+    log_std = loss.behavior_actor.module[0].module.log_std
+    index = next(i for i, p in enumerate(params) if p is log_std)
+    by_hand = (-1 + s1[0] ** 2 / s2[0] ** 2).detach()
+    torch.testing.assert_close(ours[index].reshape(-1), by_hand.reshape(-1), rtol=1e-10, atol=1e-12)
+
+
+def test_kl_penalty_keeps_mu_closer_to_pi():
+    divergences = []
+    for coef in (0.0, 50.0):
+        loss = make_dual(behavior_kl_coef=coef)
+        perturb(loss.target_actor, seed=3, scale=0.1)
+        td = collect(loss.behavior_actor)
+        td["advantage"] = torch.randn(td.shape + (1,), generator=torch.Generator().manual_seed(0),
+                                      dtype=torch.float64)
+        td["target_advantage"] = td["advantage"].clone()
+        info = loss.trust_region_step(td)
+        assert info["behavior_accepted"]
+        with torch.no_grad():
+            divergences.append(float(loss.behavior_divergence(td)))
+    assert divergences[1] < divergences[0]
+
+
+def test_zero_coefficient_is_the_report_step_exactly():
+    steps = []
+    for kwargs in ({}, {"behavior_kl_coef": 0.0}):
+        loss = make_dual(**kwargs)
+        perturb(loss.target_actor, seed=3)
+        td = collect(loss.behavior_actor)
+        td["advantage"] = torch.randn(td.shape + (1,), generator=torch.Generator().manual_seed(0),
+                                      dtype=torch.float64)
+        td["target_advantage"] = td["advantage"].clone()
+        loss.trust_region_step(td)
+        steps.append(torch.cat([p.detach().reshape(-1) for p in loss.behavior_actor.parameters()]))
+    assert torch.equal(steps[0], steps[1])
+
+
+# ---------------------------------------------------------------- truncated-trace GAE
+def reference_traced_gae(gamma, lmbda, value, next_value, reward, done, terminated, log_ratio):
+    """Â_t = Σ_k γ^k (Π_{i=1..k} λ·min(1, ρ_{t+i}) (1 - done_{t+i-1})) δ_{t+k}, by a double loop."""
+    rho = log_ratio.exp().clamp(max=1.0)
+    T = value.shape[-2]
+    delta = reward + gamma * (~terminated).double() * next_value - value
+    adv = torch.zeros_like(value)
+    for t in range(T):
+        weight = torch.ones_like(value[..., t, :])
+        for k in range(t, T):
+            adv[..., t, :] += weight * delta[..., k, :]
+            if k + 1 < T:
+                weight = weight * gamma * lmbda * rho[..., k + 1, :] * (~done[..., k, :]).double()
+    return adv, value + rho * adv
+
+
+def random_segments(shape=(3, 12), seed=0):
+    g = torch.Generator().manual_seed(seed)
+    value, next_value, reward = (torch.randn(*shape, 1, generator=g, dtype=torch.float64) for _ in range(3))
+    done = torch.rand(*shape, 1, generator=g) < 0.15
+    terminated = done & (torch.rand(*shape, 1, generator=g) < 0.5)
+    log_ratio = 0.7 * torch.randn(*shape, 1, generator=g, dtype=torch.float64)
+    return value, next_value, reward, done, terminated, log_ratio
+
+
+def test_traced_gae_matches_the_explicit_sum():
+    args = random_segments()
+    adv, target = truncated_trace_gae(0.99, 0.9, *args)
+    ref_adv, ref_target = reference_traced_gae(0.99, 0.9, *args)
+    torch.testing.assert_close(adv, ref_adv)
+    torch.testing.assert_close(target, ref_target)
+
+
+def test_traced_gae_on_policy_is_torchrl_gae():
+    value, next_value, reward, done, terminated, _ = random_segments(seed=1)
+    adv, target = truncated_trace_gae(0.99, 0.95, value, next_value, reward, done, terminated,
+                                      torch.zeros_like(value))
+    gae, gae_target = generalized_advantage_estimate(0.99, 0.95, value, next_value, reward, done, terminated)
+    # TorchRL's GAE runs its recursion in float32: equal to its rounding
+    torch.testing.assert_close(adv, gae, rtol=1e-5, atol=1e-5)
+    torch.testing.assert_close(target, gae_target, rtol=1e-5, atol=1e-5)
+
+
+def test_an_action_pi_never_takes_cuts_the_trace():
+    value, next_value, reward, done, terminated, log_ratio = random_segments(seed=2)
+    done[:] = False
+    terminated[:] = False
+    log_ratio[..., 5, :] = -torch.inf  # ρ_5 = 0
+    adv, _ = truncated_trace_gae(0.99, 0.95, value, next_value, reward, done, terminated, log_ratio)
+    delta = reward + 0.99 * next_value - value
+    torch.testing.assert_close(adv[..., 4, :], delta[..., 4, :])
+
+
+def test_dual_loss_writes_traced_targets_and_equals_gae_right_after_sync():
+    gae_loss = make_dual()
+    traced = make_dual(target_value_estimator="traced_gae")
+    for loss in (gae_loss, traced):
+        loss.make_value_estimator(ValueEstimators.GAE, gamma=0.99, lmbda=0.95)
+    td = collect(traced.behavior_actor, shape=(2, 20))
+    a, b = td.clone(), td.clone()
+    gae_loss.value_estimator(a)
+    traced.value_estimator(b)
+    torch.testing.assert_close(a["target_advantage"], b["target_advantage"], rtol=1e-5, atol=1e-5)
+    torch.testing.assert_close(a["target_value_target"], b["target_value_target"], rtol=1e-5, atol=1e-5)
+    perturb(traced.target_actor, seed=4)
+    c = td.clone()
+    traced.value_estimator(c)
+    assert not torch.allclose(c["target_advantage"], b["target_advantage"])
+    torch.testing.assert_close(c["advantage"], b["advantage"])  # μ's own advantages are untouched
+
+
+# ------------------------------------------------------------------------- ESS guard
+def test_ess_guard_shrinks_the_target_step_in_proportion():
+    loss = make_dual(ess_min=0.99)
+    perturb(loss.target_actor, seed=3, scale=0.5)
+    td = collect(loss.behavior_actor)
+    td["advantage"] = torch.randn(td.shape + (1,), generator=torch.Generator().manual_seed(0), dtype=torch.float64)
+    td["target_advantage"] = td["advantage"].clone()
+    info = loss.trust_region_step(td)
+    ess = float(info["ess"])
+    assert ess < 0.99
+    assert float(info["target_max_kl"]) == pytest.approx(loss.target_loss.max_kl * ess / 0.99)
+    assert float(info["target_kl"]) <= float(info["target_max_kl"]) + 1e-12
+    off = make_dual()
+    batch = collect(off.behavior_actor)
+    batch["advantage"] = td["advantage"]
+    batch["target_advantage"] = td["advantage"]
+    assert float(off.trust_region_step(batch)["target_max_kl"]) == pytest.approx(off.target_loss.max_kl)
+
+
+def test_bad_mechanism_arguments_are_refused():
+    with pytest.raises(ValueError, match="behavior_kl_coef"):
+        make_dual(behavior_kl_coef=-1.0)
+    with pytest.raises(ValueError, match="ess_min"):
+        make_dual(ess_min=1.5)
+    with pytest.raises(ValueError, match="target_value_estimator"):
+        make_dual(target_value_estimator="retrace")
