@@ -1,6 +1,7 @@
 """Networks: the Gaussian policy, the value network, running statistics, novelty models."""
 from curiosity_rl.modules.actor_critic import GaussianPolicyNet, make_gaussian_actor, make_value_network
 from curiosity_rl.modules.novelty import AutoencoderNovelty, NoveltyModel, RNDNovelty
+from curiosity_rl.modules.mixed_policy import MixedCollectionPolicy
 from curiosity_rl.modules.running_stats import RunningMeanStd
 
 __all__ = [
@@ -11,4 +12,5 @@ __all__ = [
     "NoveltyModel",
     "AutoencoderNovelty",
     "RNDNovelty",
+    "MixedCollectionPolicy",
 ]
