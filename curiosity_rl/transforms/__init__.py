@@ -1,5 +1,6 @@
 """TorchRL environment transforms of curiosity_rl."""
 from curiosity_rl.transforms.action_clip import ClipActionToSpec
 from curiosity_rl.transforms.novelty import NoveltyRewardTransform
+from curiosity_rl.transforms.observation_norm import RunningObservationNorm
 
-__all__ = ["NoveltyRewardTransform", "ClipActionToSpec"]
+__all__ = ["NoveltyRewardTransform", "ClipActionToSpec", "RunningObservationNorm"]
