@@ -1,0 +1,81 @@
+"""TorchRL environment builders for gymnasium (MuJoCo) and dm-control tasks.
+
+:func:`make_env` returns a :class:`~torchrl.envs.TransformedEnv` whose observation is a
+single float32 vector under ``"observation"``, optionally normalised by
+:class:`~curiosity_rl.transforms.RunningObservationNorm`, with ``"step_count"`` (from
+:class:`~torchrl.envs.StepCounter`) and ``"episode_reward"`` (from
+:class:`~torchrl.envs.RewardSum`). The transform stack is::
+
+    [dm-control only: Unsqueeze/Flatten of non-1-D entries, CatTensors(sorted keys)]
+    DoubleToFloat -> ClipActionToSpec -> [RunningObservationNorm] -> StepCounter -> RewardSum
+
+Batched envs (``num_envs > 1``) carry the transforms on the *outer* env, so the
+normaliser's statistics are shared by all copies. How the copies are stepped is chosen by
+``env.vectorization``:
+
+* ``"gym_sync"`` (the ``"auto"`` choice, for both backends): one in-process
+  :class:`gymnasium.vector.SyncVectorEnv` wrapped by TorchRL's
+  :class:`~torchrl.envs.GymWrapper`. Its auto-reset is *disabled*
+  (``AutoresetMode.DISABLED``, the mode TorchRL's wrapper prefers): the collector resets
+  the finished copies itself through ``reset_mask``, exactly as it does for a
+  :class:`~torchrl.envs.SerialEnv`, so ``("next", "observation")`` is always the true
+  last observation and no ``final_obs`` info has to be read and swapped at every step.
+  One TensorDict per batched step instead of one per copy: collecting Hopper-v5 with
+  our actor and 8 copies ran at ~3,600 frames/s against ~2,500 for a ``SerialEnv``.
+  dm-control tasks join through :class:`~curiosity_rl.envs.dm_control.DMControlGymnasium`,
+  a gymnasium adapter with the flat observation layout of the serial path (walker-walk
+  TRPO end to end: 2,880 frames/s with 8 copies against 844 for one ``DMControlEnv``).
+* ``"serial"``: a :class:`~torchrl.envs.SerialEnv` of single envs.
+
+``env.action_repeat = k > 1`` (the dm-control benchmarks' action repeat) wraps every
+simulator copy in :class:`ActionRepeat`, a gymnasium wrapper that applies each policy
+action for ``k`` simulator steps and sums their rewards, stopping early when the episode
+ends inside the repeat (TorchRL's ``FrameSkipTransform`` cannot: it would step a finished
+copy of a batched env). Those copies always go through the gymnasium path (dm-control
+ones through ``DMControlGymnasium``, which has the serial path's flat layout).
+
+Both seed copy ``i`` with the ``i``-th seed of TorchRL's seed chain, so for the same
+seed and actions the two modes produce the same rollouts.
+
+Action specs are left bounded as the task declares;
+:class:`~curiosity_rl.transforms.action_clip.ClipActionToSpec` clips only the action
+sent to the simulator.
+
+Modules: :mod:`~curiosity_rl.envs.make` (:func:`make_env`, :func:`make_eval_env`,
+:func:`get_obs_norm`, :func:`env_spec_dims`), :mod:`~curiosity_rl.envs.base_env` (one
+simulator copy), :mod:`~curiosity_rl.envs.vectorize` (``env.vectorization``),
+:mod:`~curiosity_rl.envs.action_repeat` (:class:`ActionRepeat`),
+:mod:`~curiosity_rl.envs.dm_control` (:func:`split_dmc_name`, the gymnasium adapter, the
+flat observation layout). :class:`RunningObservationNorm` lives in
+:mod:`curiosity_rl.transforms` and is re-exported here (checkpoints and tests name it so).
+
+Examples:
+    >>> from curiosity_rl.training.config import EnvConfig
+    >>> env = make_env(EnvConfig(name="Hopper-v5"), seed=0)
+    >>> td = env.rollout(5)
+    >>> td["next", "observation"].shape, td["next", "observation"].dtype
+    (torch.Size([5, 11]), torch.float32)
+    >>> env_spec_dims(env)
+    (11, 3)
+    >>> norm = get_obs_norm(env)
+    >>> eval_env = make_eval_env(EnvConfig(name="Hopper-v5"), seed=1, obs_norm_state_dict=norm.state_dict())
+    >>> get_obs_norm(eval_env).training
+    False
+"""
+from curiosity_rl.envs.action_repeat import ActionRepeat
+from curiosity_rl.envs.dm_control import split_dmc_name
+from curiosity_rl.envs.make import OBS_KEY, env_spec_dims, get_obs_norm, make_env, make_eval_env
+from curiosity_rl.envs.vectorize import VECTORIZATION_MODES
+from curiosity_rl.transforms.observation_norm import RunningObservationNorm
+
+__all__ = [
+    "ActionRepeat",
+    "RunningObservationNorm",
+    "make_env",
+    "make_eval_env",
+    "get_obs_norm",
+    "env_spec_dims",
+    "split_dmc_name",
+    "VECTORIZATION_MODES",
+    "OBS_KEY",
+]

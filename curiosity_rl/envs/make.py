@@ -1,0 +1,178 @@
+"""The env builders: :func:`make_env` (training / evaluation env), :func:`make_eval_env`
+(a frozen single-copy evaluation env), :func:`get_obs_norm` and :func:`env_spec_dims`.
+
+The transform stack and the vectorisation modes are described in :mod:`curiosity_rl.envs`.
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+from collections.abc import Mapping
+from typing import Any
+
+import torch
+from torchrl.envs import (
+    Compose,
+    DoubleToFloat,
+    EnvBase,
+    RewardSum,
+    SerialEnv,
+    StepCounter,
+    Transform,
+    TransformedEnv,
+)
+
+from curiosity_rl.envs.base_env import gymnasium_copy, make_base_env
+from curiosity_rl.envs.dm_control import dmc_flatten_transforms
+from curiosity_rl.envs.vectorize import resolve_vectorization, sync_vector
+from curiosity_rl.transforms.action_clip import ClipActionToSpec
+from curiosity_rl.transforms.observation_norm import RunningObservationNorm
+
+__all__ = ["OBS_KEY", "make_env", "make_eval_env", "get_obs_norm", "env_spec_dims"]
+
+OBS_KEY = "observation"
+
+
+def _get(cfg: Any, name: str, default: Any = None) -> Any:
+    if isinstance(cfg, Mapping):
+        return cfg.get(name, default)
+    return getattr(cfg, name, default)
+
+
+def make_env(env_cfg: Any, seed: int, *, train: bool = True) -> TransformedEnv:
+    """Build, seed and return the (possibly batched) training or evaluation env.
+
+    Args:
+        env_cfg: an :class:`~curiosity_rl.training.config.EnvConfig` (or any object /
+            mapping with ``backend``, ``name``, ``num_envs``, ``normalize_obs``,
+            ``max_episode_steps`` and optionally ``vectorization``: ``"auto"`` (default),
+            ``"serial"`` or ``"gym_sync"``; see :mod:`curiosity_rl.envs`).
+        seed: seed of the env (``env.set_seed(seed)``; copy ``i`` of a batched env gets
+            the ``i``-th seed of TorchRL's seed chain, in both vectorization modes). Rollouts are reproducible for a
+            given seed (and torch RNG state of the policy) on one machine.
+        train: when ``False`` the observation normaliser is created in eval mode (frozen).
+
+    Returns:
+        A :class:`~torchrl.envs.TransformedEnv` with batch size ``[]`` (``num_envs == 1``)
+        or ``[num_envs]``.
+
+    Examples:
+        >>> from curiosity_rl.training.config import EnvConfig
+        >>> env = make_env(EnvConfig(backend="dmc", name="walker-walk", num_envs=2), seed=0)
+        >>> env.batch_size, env.observation_spec["observation"].shape
+        (torch.Size([2]), torch.Size([2, 24]))
+    """
+    backend = _get(env_cfg, "backend", "gym")
+    name = _get(env_cfg, "name")
+    num_envs = int(_get(env_cfg, "num_envs", 1))
+    normalize_obs = bool(_get(env_cfg, "normalize_obs", True))
+    max_steps = _get(env_cfg, "max_episode_steps", None)
+    if num_envs < 1:
+        raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+
+    action_repeat = int(_get(env_cfg, "action_repeat", 1))
+    if action_repeat < 1:
+        raise ValueError(f"action_repeat must be >= 1, got {action_repeat}")
+    mode = resolve_vectorization(_get(env_cfg, "vectorization", "auto"))
+    # every copy built from gymnasium (flat dm-control observations) or through TorchRL's own
+    # GymEnv / DMControlEnv (dm-control entries flattened below)
+    gymnasium_path = action_repeat > 1 or (num_envs > 1 and mode == "gym_sync")
+
+    factory = functools.partial(make_base_env, backend, name, max_steps, action_repeat)
+    if num_envs == 1:
+        base = factory()
+    elif mode == "gym_sync":
+        # Measured on this machine (1 core of real parallelism), Hopper-v5 random actions:
+        # gymnasium sync vector env in GymWrapper, 8 copies: 3,387 frames/s with SAME_STEP
+        # auto-reset, ~4,500 with auto-reset disabled; SerialEnv(8) 1,204; GymEnv(num_envs=8)
+        # (subprocesses) 2,343; raw gymnasium single env ~7,900 steps/s.
+        # Auto-reset is disabled: TorchRL resets finished copies (``_reset`` mask ->
+        # ``reset(options={"reset_mask": ...})``), and a copy stepped after its end without
+        # a reset makes gymnasium raise instead of silently continuing.
+        base = sync_vector(gymnasium_copy(backend, name, max_steps, action_repeat), num_envs)
+    else:
+        # SerialEnv rather than GymEnv(name, num_envs=n): GymEnv's vectorised form is a
+        # gymnasium AsyncVectorEnv (spawned worker processes, ~3 s start-up per env, and a
+        # `if __name__ == "__main__"` guard needed in scripts). Measured on this 2-core
+        # machine, random-action rollouts of Hopper-v5 (500 steps after warm-up):
+        #   num_envs=2: GymEnv 1149 frames/s vs SerialEnv 2464 frames/s
+        #   num_envs=4: GymEnv 1742 frames/s vs SerialEnv 2610 frames/s
+        # (single GymEnv: 2963 frames/s). SerialEnv also works for dm-control.
+        base = SerialEnv(num_envs, factory)
+
+    transforms: list[Transform] = []
+    if backend == "dmc" and not gymnasium_path:  # the gymnasium path is flat already
+        transforms += dmc_flatten_transforms(base, OBS_KEY)
+    transforms.append(DoubleToFloat())
+    # the policy samples unbounded Gaussian actions; only the copy sent to the simulator
+    # is clipped to the action bounds, the batch keeps the sampled action
+    transforms.append(ClipActionToSpec())
+    env = TransformedEnv(base, Compose(*transforms))
+    if normalize_obs:
+        obs_spec = env.observation_spec[OBS_KEY]
+        shape = obs_spec.shape[len(env.batch_size):]
+        env.append_transform(RunningObservationNorm(shape))
+    # max_episode_steps counts simulator steps: ceil(T / k) policy steps (gymnasium's own
+    # TimeLimit, inside the repeat, ends the same step; the dm-control path relies on this one)
+    env.append_transform(StepCounter(max_steps=None if max_steps is None else -(-int(max_steps) // action_repeat)))
+    env.append_transform(RewardSum(in_keys=["reward"], out_keys=["episode_reward"]))
+    # TorchRL puts every transform in eval mode when it is attached; the normaliser
+    # learns only in training mode, so set the mode explicitly.
+    env.train(bool(train))
+    env.set_seed(int(seed))
+    return env
+
+
+def get_obs_norm(env: EnvBase) -> RunningObservationNorm | None:
+    """The :class:`RunningObservationNorm` in ``env``'s transform stack, or ``None``."""
+    while isinstance(env, TransformedEnv):
+        transform = env.transform
+        stack = list(transform) if isinstance(transform, Compose) else [transform]
+        for t in stack:
+            if isinstance(t, RunningObservationNorm):
+                return t
+        env = env.base_env
+    return None
+
+
+def make_eval_env(
+    env_cfg: Any,
+    seed: int,
+    obs_norm_state_dict: Mapping[str, torch.Tensor] | None = None,
+) -> TransformedEnv:
+    """A separate single-copy env whose normaliser is loaded from a state dict and frozen.
+
+    Args:
+        env_cfg: as for :func:`make_env`; ``num_envs`` is forced to 1.
+        seed: seed of the evaluation env (use one distinct from the training seed).
+        obs_norm_state_dict: ``get_obs_norm(train_env).state_dict()``; required when
+            ``normalize_obs`` is on unless you want the untrained (identity) statistics.
+
+    Examples:
+        >>> from curiosity_rl.training.config import EnvConfig
+        >>> env = make_eval_env(EnvConfig(name="Hopper-v5"), seed=123, obs_norm_state_dict=None)
+        >>> env.batch_size
+        torch.Size([])
+    """
+    if dataclasses.is_dataclass(env_cfg) and not isinstance(env_cfg, type):
+        env_cfg = dataclasses.replace(env_cfg, num_envs=1)
+    else:
+        env_cfg = {f: _get(env_cfg, f) for f in ("backend", "name", "normalize_obs", "max_episode_steps",
+                                                 "vectorization", "action_repeat")}
+        env_cfg["num_envs"] = 1
+    env = make_env(env_cfg, seed, train=False)
+    norm = get_obs_norm(env)
+    if obs_norm_state_dict is not None:
+        if norm is None:
+            raise ValueError("obs_norm_state_dict given but normalize_obs is off for this env")
+        norm.load_state_dict(dict(obs_norm_state_dict))
+    env.eval()
+    return env
+
+
+def env_spec_dims(env: EnvBase) -> tuple[int, int]:
+    """``(obs_dim, action_dim)`` of an env with a flat ``"observation"`` and ``"action"``."""
+    batch_ndim = len(env.batch_size)
+    obs_shape = env.observation_spec[OBS_KEY].shape[batch_ndim:]
+    act_shape = env.action_spec.shape[batch_ndim:]
+    return int(torch.Size(obs_shape).numel()), int(torch.Size(act_shape).numel())
