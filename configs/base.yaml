@@ -8,10 +8,11 @@ torch_threads: 1
 env:
   backend: gym
   name: Hopper-v5
-  # 8 copies in one in-process gymnasium SyncVectorEnv (vectorization auto = gym_sync for
-  # gym, SerialEnv for dmc); each 1024-frame batch = 8 segments of 128 steps, GAE
-  # bootstrapped at segment ends. End-to-end TRPO Hopper-v5, 51200 frames, this 2-core
-  # machine (2 runs): num_envs=1 820, 4 1777, 8 2508/2872, 16 3545/3284, 32 3280 frames/s.
+  # 8 copies in one in-process gymnasium SyncVectorEnv (vectorization auto = gym_sync, for
+  # dm-control tasks too, through a flat-observation adapter; serial = TorchRL SerialEnv);
+  # each 1024-frame batch = 8 segments of 128 steps, GAE bootstrapped at segment ends.
+  # End-to-end TRPO Hopper-v5, 51200 frames, this 2-core machine (2 runs): num_envs=1 820,
+  # 4 1777, 8 2508/2872, 16 3545/3284, 32 3280 frames/s.
   # 16 is ~25% faster than 8 but halves the segments to 64 steps (~2 GAE horizons of
   # 1/(1-0.99*0.98) = 34 steps); 8 keeps ~3x the single-env speed with 128-step segments.
   num_envs: 8
