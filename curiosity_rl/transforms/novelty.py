@@ -133,7 +133,9 @@ class NoveltyRewardTransform(Transform):
         ... )
         >>> env = env.train()  # TorchRL attaches transforms in eval() mode
         >>> check_env_specs(env)
-        >>> td = env.rollout(10)
+        >>> _ = torch.manual_seed(0)
+        >>> _ = env.set_seed(0)
+        >>> td = env.rollout(10, break_when_any_done=False)
         >>> td["next", "intrinsic_reward"].shape
         torch.Size([10, 1])
         >>> bool((td["next", "intrinsic_reward"] >= 0).all())
