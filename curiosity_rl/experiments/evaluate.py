@@ -21,8 +21,6 @@ from pathlib import Path
 
 __all__ = ["LoadedRun", "load_run", "rollout_raw", "evaluate_run", "main"]
 
-_EVAL_SEED_OFFSET = 1_000_003  # as the training loop's evaluation env (curiosity_rl.training.loop)
-
 
 @dataclass
 class LoadedRun:
@@ -37,24 +35,22 @@ def load_run(run_dir: str | os.PathLike) -> LoadedRun:
     """Rebuild the evaluated policy of a run from ``RUN_DIR/checkpoints/last.pt``.
 
     Raises:
-        CheckpointError: missing or unreadable checkpoint.
+        CheckpointError: missing, unreadable or foreign checkpoint
+            (:func:`~curiosity_rl.training.checkpoint.load_checkpoint`), or one whose
+            config no longer loads.
     """
-    import torch
-
     from curiosity_rl.envs import make_eval_env
     from curiosity_rl.training.agent import build_agent
-    from curiosity_rl.training.checkpoint import CheckpointError
+    from curiosity_rl.training.checkpoint import CheckpointError, load_checkpoint
     from curiosity_rl.training.config import config_from_dict
     from curiosity_rl.training.loop import CHECKPOINT
 
     path = Path(run_dir) / CHECKPOINT
-    if not path.is_file():
-        raise CheckpointError(f"no checkpoint at {path}")
+    payload = load_checkpoint(path)
     try:
-        payload = torch.load(path, map_location="cpu", weights_only=False)
         cfg = config_from_dict(payload["config"])
-    except Exception as exc:  # noqa: BLE001 - corrupt file or foreign dict
-        raise CheckpointError(f"checkpoint {path} is unreadable ({type(exc).__name__}: {exc})") from None
+    except Exception as exc:  # noqa: BLE001 - a config this version no longer accepts
+        raise CheckpointError(f"checkpoint {path} has an unusable config ({type(exc).__name__}: {exc})") from None
     env = make_eval_env(cfg.env, seed=0, obs_norm_state_dict=payload.get("obs_norm"))
     try:
         agent = build_agent(cfg, env)
@@ -82,7 +78,9 @@ def rollout_raw(run: LoadedRun, exploration_type=None, max_steps: int = 1000, se
 
     from curiosity_rl.envs import make_eval_env
 
-    seed = run.cfg.seed + _EVAL_SEED_OFFSET if seed is None else seed
+    from curiosity_rl.training.evaluation import EVAL_SEED_OFFSET
+
+    seed = run.cfg.seed + EVAL_SEED_OFFSET if seed is None else seed
     env = make_eval_env(run.cfg.env, seed=seed, obs_norm_state_dict=run.obs_norm)
     torch.manual_seed(seed)  # sampled actions repeat from run to run too
     try:
@@ -102,11 +100,11 @@ def evaluate_run(run_dir: str | os.PathLike, episodes: int = 10, seed: int | Non
     """Evaluate ``episodes`` episodes (and record one to ``video``); returns
     ``{"mean", "std", "returns", "lengths", "seed", "frames", "algorithm", "env", "video": {...} | None}``."""
     from curiosity_rl.envs import make_eval_env
-    from curiosity_rl.training.evaluation import evaluate
+    from curiosity_rl.training.evaluation import EVAL_SEED_OFFSET, evaluate
     from curiosity_rl.training.loggers import record_episode, write_mp4
 
     run = load_run(run_dir)
-    seed = run.cfg.seed + _EVAL_SEED_OFFSET if seed is None else seed
+    seed = run.cfg.seed + EVAL_SEED_OFFSET if seed is None else seed
     env = make_eval_env(run.cfg.env, seed=seed, obs_norm_state_dict=run.obs_norm)
     try:
         result = evaluate(run.policy, env, episodes)

@@ -36,6 +36,7 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from curiosity_rl.training.atomic import atomic_write_text
 from curiosity_rl.training.config import flatten_keys
 
 __all__ = ["Trial", "TrialResult", "parse_grid", "split_values", "make_trials", "run_sweep", "main",
@@ -320,9 +321,7 @@ def run_sweep(config: str | None, grid: list[tuple[str, list[str]]], seeds: list
                  "trials": [asdict(results[t.name]) if t.name in results else
                             {"name": t.name, "status": "pending", "run_dir": t.run_dir, "log": t.log}
                             for t in trials]}
-        tmp = out / "sweep.json.tmp"
-        tmp.write_text(json.dumps(state, indent=2) + "\n")
-        os.replace(tmp, out / "sweep.json")
+        atomic_write_text(out / "sweep.json", json.dumps(state, indent=2) + "\n")
 
     if todo:
         ray = _init_ray(address, num_cpus)

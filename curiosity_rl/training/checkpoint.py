@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from curiosity_rl.training.atomic import atomic_open
+
 __all__ = ["CheckpointError", "save_checkpoint", "load_checkpoint", "rng_state", "set_rng_state", "FORMAT_VERSION"]
 
 FORMAT_VERSION = 1
@@ -29,20 +31,18 @@ def set_rng_state(state: dict) -> None:
 
 
 def save_checkpoint(path: str | os.PathLike, payload: dict) -> None:
-    """Write ``payload`` to ``path`` atomically: a temp file in the same directory, fsync,
-    then ``os.replace``, so a kill at any moment leaves either the old or the new file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as f:
+    """Write ``payload`` to ``path`` atomically (:func:`~curiosity_rl.training.atomic.atomic_open`:
+    a temp file in the same directory, fsync, then ``os.replace``), so a kill at any moment
+    leaves either the old or the new file."""
+    with atomic_open(path, "wb") as f:
         torch.save({"format_version": FORMAT_VERSION, **payload}, f)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
 
 
-def load_checkpoint(path: str | os.PathLike, *, algorithm: str, env: str) -> dict:
+def load_checkpoint(path: str | os.PathLike, *, algorithm: str | None = None, env: str | None = None) -> dict:
     """Load and check a checkpoint written by :func:`save_checkpoint`.
+
+    ``algorithm`` / ``env``, when given, must be the ones the checkpoint was written for
+    (a resumed run passes its config's; an evaluation of a run directory passes neither).
 
     Raises:
         CheckpointError: the file is missing or corrupt, is not one of ours, or was written
@@ -59,7 +59,7 @@ def load_checkpoint(path: str | os.PathLike, *, algorithm: str, env: str) -> dic
         raise CheckpointError(f"checkpoint {path} is not a curiosity_rl checkpoint (missing fields)")
     if payload["format_version"] != FORMAT_VERSION:
         raise CheckpointError(f"checkpoint {path} has format {payload['format_version']}, expected {FORMAT_VERSION}")
-    if payload["algorithm"] != algorithm or payload["env"] != env:
+    if (algorithm is not None and payload["algorithm"] != algorithm) or (env is not None and payload["env"] != env):
         raise CheckpointError(
             f"checkpoint {path} is for algorithm={payload['algorithm']!r} env={payload['env']!r}, "
             f"but the config says algorithm={algorithm!r} env={env!r}"

@@ -7,7 +7,11 @@ import torch
 from torchrl.envs import EnvBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-__all__ = ["evaluate"]
+__all__ = ["evaluate", "EVAL_SEED_OFFSET"]
+
+# the evaluation env of a run with seed s is seeded s + EVAL_SEED_OFFSET (in training and in
+# scripts/evaluate.py), so evaluation episodes never share the training env's seeds
+EVAL_SEED_OFFSET = 1_000_003
 
 
 @torch.no_grad()

@@ -38,7 +38,9 @@ import numpy as np
 import torch
 from torchrl.envs.utils import ExplorationType, set_exploration_type, step_mdp
 
-__all__ = ["RunLogger", "Episode", "record_episode", "render_frame", "write_mp4", "env_fps",
+from curiosity_rl.training.atomic import atomic_path
+
+__all__ = ["RunLogger", "Episode", "record_episode", "write_mp4", "env_fps",
            "VIDEO_WIDTH", "VIDEO_HEIGHT"]
 
 VIDEO_WIDTH, VIDEO_HEIGHT = 320, 240
@@ -101,15 +103,6 @@ def _make_renderer(env, width: int, height: int):
                     "(a single, un-batched env such as make_eval_env returns)")
 
 
-def render_frame(env, width: int = VIDEO_WIDTH, height: int = VIDEO_HEIGHT) -> np.ndarray:
-    """One ``(height, width, 3)`` uint8 RGB frame of the env's current state."""
-    renderer = _make_renderer(env, width, height)
-    try:
-        return renderer()
-    finally:
-        renderer.close()
-
-
 def env_fps(env) -> float:
     """Real-time frame rate of an env's steps (gymnasium ``1/dt``, dm-control ``1/control_timestep``)."""
     base = getattr(env, "base_env", env)
@@ -163,14 +156,12 @@ def write_mp4(path: str | os.PathLike, frames: np.ndarray, fps: float) -> Path:
     import imageio.v2 as imageio
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.stem + ".tmp" + path.suffix)
     # macro_block_size=1: no resizing of frame sizes that are not multiples of 16
-    with imageio.get_writer(tmp, format="FFMPEG", fps=max(1.0, float(fps)), codec="libx264",
-                            pixelformat="yuv420p", macro_block_size=1, quality=7) as writer:
+    with atomic_path(path, keep_suffix=True) as tmp, imageio.get_writer(
+            tmp, format="FFMPEG", fps=max(1.0, float(fps)), codec="libx264", pixelformat="yuv420p",
+            macro_block_size=1, quality=7) as writer:
         for frame in frames:
             writer.append_data(np.ascontiguousarray(frame))
-    os.replace(tmp, path)
     return path
 
 
@@ -200,7 +191,6 @@ class RunLogger:
         self.backend = lcfg.backend
         self.every = lcfg.video_every_frames
         self.next_video = None if self.every is None else (frames // self.every + 1) * self.every
-        self.videos: list[Path] = []
         self.logger = None
         exp_name = self.run_dir.name
         if self.backend == "tensorboard":
@@ -245,7 +235,6 @@ class RunLogger:
         finally:
             env.close()
         path = write_mp4(self.run_dir / "videos" / f"frames_{frames:09d}.mp4", episode.frames, episode.fps)
-        self.videos.append(path)
         if self.logger is not None:
             self.logger.log_scalar("video/episode_return", episode.episode_return, step=frames)
             if _has_moviepy():  # TensorBoard's and W&B's video encoders need moviepy

@@ -8,6 +8,8 @@ import resource
 import sys
 from pathlib import Path
 
+from curiosity_rl.training.atomic import atomic_open
+
 __all__ = ["MetricsWriter", "resident_memory_mb", "peak_resident_memory_mb"]
 
 
@@ -55,12 +57,10 @@ class MetricsWriter:
                     raise ValueError(f"{self.path} has columns {header}, expected {self.columns}")
                 self._dropped = set(self.columns) - set(header)  # keep the older file's header
                 self.columns = header
-            tmp = self.path.with_name(self.path.name + ".tmp")
-            with open(tmp, "w", newline="") as f:
+            with atomic_open(self.path, "w", newline="") as f:
                 writer = csv.writer(f)
                 writer.writerow(header)
                 writer.writerows(body[:keep_rows])
-            os.replace(tmp, self.path)
 
     def write(self, row: dict) -> None:
         unknown = set(row) - set(self.columns) - self._dropped
