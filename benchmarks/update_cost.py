@@ -41,7 +41,8 @@ from torchrl.collectors import Collector  # noqa: E402
 
 from curiosity_rl.envs import make_env  # noqa: E402
 from curiosity_rl.objectives.trust_region import get_flat_params, set_flat_params  # noqa: E402
-from curiosity_rl.training.agent import build_agent, fit_critic  # noqa: E402
+from curiosity_rl.training.agent import build_agent  # noqa: E402
+from curiosity_rl.training.updates.base import fit_critic  # noqa: E402
 from curiosity_rl.training.config import load_config  # noqa: E402
 
 

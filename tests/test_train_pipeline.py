@@ -183,7 +183,7 @@ def test_resume_refuses_corrupt_or_mismatched_checkpoint(tmp_path):
 def test_novelty_stage_merges_observation_statistics_once_per_batch():
     from tensordict import TensorDict
 
-    from curiosity_rl.training.agent import NoveltyStage
+    from curiosity_rl.training.novelty_stage import NoveltyStage
 
     cfg = load_config(None, ["algorithm=trpo_exp", "novelty.update_epochs=3"])
     stage = NoveltyStage(cfg, obs_dim=5)

@@ -1,32 +1,83 @@
-"""The learning parts of each algorithm, built from a config, and their per-batch update.
+"""The learning parts of a run, built from its config in one place, and the metrics they log.
 
-An :class:`Agent` holds the networks, losses, optimisers and (for ``trpo_exp`` and
-``dual_trpo``) the novelty stage. ``agent.update(batch)`` is one iteration of the
-algorithm's learning after collection:
+:func:`build_agent` builds the networks, losses, optimisers and (for ``trpo_exp`` and
+``dual_trpo``) the novelty stage, and returns the algorithm's update class
+(:mod:`curiosity_rl.training.updates`); ``agent.update(batch, iteration)`` is one iteration
+of the algorithm's learning after collection:
 
-* ``trpo``       Algorithm 1 lines 5-10: advantages, trust-region step, critic epochs.
-* ``ppo``        Algorithm 2 lines 5-8 with TorchRL's ``ClipPPOLoss``.
-* ``trpo_exp``   Algorithm 3: intrinsic reward, combined reward, periodic novelty-model
-                 update, then TRPO on ``total_reward``.
-* ``dual_trpo``  Algorithm 4: the same novelty stage, both policy steps, both critics,
-                 then synchronisation.
+* ``trpo``       :class:`~curiosity_rl.training.updates.TRPOAgent`, Algorithm 1 lines 5-10.
+* ``ppo``        :class:`~curiosity_rl.training.updates.PPOAgent`, Algorithm 2 lines 5-8.
+* ``trpo_exp``   :class:`~curiosity_rl.training.updates.TRPOExpAgent`, Algorithm 3.
+* ``dual_trpo``  :class:`~curiosity_rl.training.updates.DualTRPOAgent`, Algorithm 4.
 
-Each returns a flat dict of numbers for ``metrics.csv``.
+Which reward each critic regresses on is decided by :func:`reward_keys` only.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import torch
-from tensordict import TensorDictBase
-from torch import nn
 from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
-from curiosity_rl.modules import AutoencoderNovelty, RNDNovelty, make_gaussian_actor, make_value_network
-from curiosity_rl.objectives import DualTRPOLoss, IntrinsicAdvantage, NoveltyLoss, TRPOLoss
-from curiosity_rl.transforms import NoveltyRewardTransform
+from curiosity_rl.modules import make_gaussian_actor, make_value_network
+from curiosity_rl.objectives import DualTRPOLoss, IntrinsicAdvantage, TRPOLoss
+from curiosity_rl.training.novelty_stage import INTRINSIC_REWARD, REWARD, TOTAL_REWARD, NoveltyStage
+from curiosity_rl.training.updates import Agent, DualTRPOAgent, PPOAgent, TRPOAgent, TRPOExpAgent
 
-__all__ = ["Agent", "NoveltyStage", "build_agent", "metric_columns"]
+__all__ = ["Agent", "build_agent", "metric_columns", "reward_keys", "RewardKeys", "COLUMNS", "AGENTS"]
+
+AGENTS: dict[str, type[Agent]] = {cls.algorithm: cls for cls in (TRPOAgent, PPOAgent, TRPOExpAgent, DualTRPOAgent)}
+NOVELTY_ALGORITHMS = ("trpo_exp", "dual_trpo")
+
+# ----------------------------------------------------------------------------- metrics
+# What each metrics.csv column means; one meaning for every algorithm that has it. "The
+# policy" is the one the loss's advantage trains (Dual TRPO: the behaviour policy μ for the
+# unprefixed step columns, the target policy π for ``target_*``); "the evaluated policy" is
+# ``agent.policy`` (Dual TRPO: π).
+COLUMNS: dict[str, str] = {
+    "iteration": "1-based iteration (collect + learn) count; the run's only iteration counter",
+    "frames": "simulator frames collected so far (action_repeat frames per policy step)",
+    "wall_time_s": "seconds of collection and learning so far (excludes resumed-away time)",
+    "fps": "simulator frames per second of this iteration",
+    "rss_mb": "resident memory of the process (MiB)",
+    "train_return": "mean extrinsic return of the training episodes that ended in this batch",
+    "train_episodes": "number of training episodes that ended in this batch",
+    "eval_return": "mean deterministic extrinsic return of the evaluated policy (evaluation iterations)",
+    "eval_return_std": "its standard deviation over the evaluation episodes",
+    "kl": "TRPO: mean KL(before || after) of the trust-region step; PPO: ClipPPOLoss's kl_approx "
+          "on the last minibatch",
+    "surrogate_improvement": "surrogate gain of the accepted step (0 if rejected)",
+    "line_search_steps": "backtracking steps the line search took",
+    "accepted": "1 if the step was accepted, 0 if the actor was restored",
+    "clip_fraction": "PPO: mean fraction of clipped ratios over the update's minibatches",
+    "value_loss": "the critic's regression loss (value.loss_type, mean) on the whole batch after this "
+                  "iteration's fit, without gradients; the critic whose advantage the policy step used "
+                  "(Dual TRPO: μ's); V_int's loss is not included",
+    "explained_variance": "1 - Var[R̂ - V] / Var[R̂] of that critic's predictions before the fit",
+    "entropy": "mean entropy of the evaluated policy on the batch's states before its update "
+               "(PPO: mean over the update's minibatches)",
+    "intrinsic_reward_mean": "mean of the batch's intrinsic reward r_int (after normalisation)",
+    "intrinsic_reward_std": "its standard deviation",
+    "novelty_loss": "mean novelty-model loss over its epochs (empty on iterations it does not train)",
+    "train_return_intrinsic": "mean β-weighted intrinsic return of the episodes that ended in this batch",
+    "target_kl": "Dual TRPO: kl of π's trust-region step",
+    "target_surrogate_improvement": "Dual TRPO: surrogate_improvement of π's step",
+    "target_line_search_steps": "Dual TRPO: line_search_steps of π's step",
+    "target_accepted": "Dual TRPO: accepted of π's step",
+    "is_ratio_mean": "Dual TRPO: mean importance ratio π/μ on the batch before π's step",
+    "is_ratio_max": "Dual TRPO: its maximum",
+    "ess": "Dual TRPO: effective sample size (Σc)²/(N·Σc²) of those ratios",
+    "kl_target_behavior": "Dual TRPO: mean KL(π || μ) after both steps, before any sync",
+    "synced": "Dual TRPO: 1 if μ was synchronised to π at the end of this iteration",
+    "target_value_loss": "Dual TRPO: value_loss of π's critic",
+    "target_explained_variance": "Dual TRPO: explained_variance of π's critic",
+    # appended later (older runs' files lack them; a resumed old run keeps its header)
+    "policy_std": "mean over action dimensions of exp(log_std) of the evaluated policy after the update",
+    "step_norm": "TRPO: parameter-space norm of the accepted step (0 if rejected)",
+    "expected_improvement": "TRPO: the surrogate gain the linearisation predicted for the full step",
+    "target_step_norm": "Dual TRPO: step_norm of π's step",
+    "target_expected_improvement": "Dual TRPO: expected_improvement of π's step",
+}
 
 TRUST_REGION_COLUMNS = ["kl", "surrogate_improvement", "line_search_steps", "accepted"]
 NOVELTY_COLUMNS = ["intrinsic_reward_mean", "intrinsic_reward_std", "novelty_loss", "train_return_intrinsic"]
@@ -38,294 +89,59 @@ DUAL_COLUMNS = [
 
 
 def metric_columns(algorithm: str) -> list[str]:
-    """The columns of ``metrics.csv`` for ``algorithm`` (fixed for the whole run)."""
+    """The columns of ``metrics.csv`` for ``algorithm`` (fixed for the whole run; meanings in
+    :data:`COLUMNS`). New columns are only ever appended, so older runs resume."""
     columns = ["iteration", "frames", "wall_time_s", "fps", "rss_mb", "train_return", "train_episodes",
                "eval_return", "eval_return_std"]
     columns += TRUST_REGION_COLUMNS if algorithm != "ppo" else ["kl", "clip_fraction"]
     columns += ["value_loss", "explained_variance", "entropy"]
-    if algorithm in ("trpo_exp", "dual_trpo"):
+    if algorithm in NOVELTY_ALGORITHMS:
         columns += NOVELTY_COLUMNS
     if algorithm == "dual_trpo":
         columns += DUAL_COLUMNS
+    columns += ["policy_std"]
+    if algorithm != "ppo":
+        columns += ["step_norm", "expected_improvement"]
+    if algorithm == "dual_trpo":
+        columns += ["target_step_norm", "target_expected_improvement"]
     return columns
 
 
-def _explained_variance(batch: TensorDictBase, value_key, target_key) -> float:
-    value, target = batch.get(value_key), batch.get(target_key)
-    return float(1 - (target - value).var() / target.var().clamp_min(1e-8))
-
-
-def fit_critic(critic_loss, optimizer, batch: TensorDictBase, keys, epochs: int, minibatch_size: int) -> float:
-    """Regress the critic(s) on the batch's value targets (Algorithm 1 line 10): ``epochs``
-    passes of shuffled minibatches of ``critic_loss(minibatch)``; returns the mean loss of
-    the last epoch. Only ``keys`` (the critics' inputs and targets) are carried into the
-    minibatches: indexing the whole batch costs more than the regression step itself."""
-    flat = batch.select(*keys).reshape(-1)
-    n = flat.numel()
-    last = []
-    for _ in range(epochs):
-        last = []
-        for idx in torch.randperm(n).split(minibatch_size):
-            optimizer.zero_grad(set_to_none=True)
-            value_loss = critic_loss(flat[idx])
-            value_loss.backward()
-            optimizer.step()
-            last.append(value_loss.detach())
-    return float(torch.stack(last).mean())
-
-
-class NoveltyStage:
-    """Intrinsic reward and online novelty-model training (Algorithm 3 lines 5-7).
-
-    ``annotate(batch)`` writes ``("next", "intrinsic_reward")`` and
-    ``("next", "total_reward")`` = r + β·r_int with one batched pass of
-    :class:`NoveltyRewardTransform`; ``train(batch)`` runs ``update_epochs`` Adam steps of
-    :class:`NoveltyLoss` on the batch's next observations.
-    """
-
-    def __init__(self, cfg, obs_dim: int):
-        novelty = cfg.novelty
-        if novelty.model == "rnd":
-            model = RNDNovelty(obs_dim, hidden_sizes=tuple(novelty.hidden_sizes), embedding_dim=novelty.embedding_dim)
-        else:
-            model = AutoencoderNovelty(obs_dim, hidden_sizes=tuple(novelty.hidden_sizes))
-        self.model = model
-        self.transform = NoveltyRewardTransform(
-            model,
-            normalization=novelty.normalization,
-            gamma=novelty.gamma,
-            beta=novelty.beta,
-            total_reward_key="total_reward",
-            # a separate intrinsic stream may be non-episodic; the combined reward is not
-            episodic_return_filter=novelty.episodic if novelty.intrinsic_critic else True,
-        )
-        # statistics are merged once per batch in train(), not once per epoch
-        self.loss = NoveltyLoss(model, update_fraction=novelty.update_fraction, update_obs_stats=False)
-        self.optimizer = torch.optim.Adam(model.parameters(), lr=novelty.lr)
-        self.update_every = novelty.update_every
-        self.update_epochs = novelty.update_epochs
-        self._episode_intrinsic: torch.Tensor | None = None
-        # with novelty.intrinsic_critic: its own critic and advantage stream (set by build_agent)
-        self.stream: IntrinsicAdvantage | None = None
-
-    def annotate(self, batch: TensorDictBase) -> dict:
-        self.transform(batch)
-        intrinsic = batch.get(("next", "intrinsic_reward"))
-        return {
-            "intrinsic_reward_mean": float(intrinsic.mean()),
-            "intrinsic_reward_std": float(intrinsic.std()) if intrinsic.numel() > 1 else 0.0,
-            "train_return_intrinsic": self._finished_episode_intrinsic(batch),
-        }
-
-    def _finished_episode_intrinsic(self, batch: TensorDictBase) -> float:
-        """Mean β-weighted intrinsic return of the episodes that ended in this batch
-        (running per-env sums carried across batches)."""
-        bonus = (self.transform.beta * batch.get(("next", "intrinsic_reward"))).squeeze(-1)
-        done = batch.get(("next", "done")).squeeze(-1)
-        bonus, done = bonus.reshape(-1, bonus.shape[-1]), done.reshape(-1, done.shape[-1])
-        if self._episode_intrinsic is None or self._episode_intrinsic.shape[0] != bonus.shape[0]:
-            self._episode_intrinsic = torch.zeros(bonus.shape[0])
-        finished = []
-        running = self._episode_intrinsic
-        for t in range(bonus.shape[1]):
-            running = running + bonus[:, t]
-            if done[:, t].any():
-                finished.extend(running[done[:, t]].tolist())
-                running = torch.where(done[:, t], torch.zeros_like(running), running)
-        self._episode_intrinsic = running
-        return sum(finished) / len(finished) if finished else float("nan")
-
-    def train(self, batch: TensorDictBase) -> float:
-        self.loss.update_obs_stats(batch)
-        losses = []
-        for _ in range(self.update_epochs):
-            self.optimizer.zero_grad(set_to_none=True)
-            loss = self.loss(batch)["loss_novelty"]
-            loss.backward()
-            self.optimizer.step()
-            losses.append(loss.item())
-        return sum(losses) / len(losses)
-
-    def modules(self) -> dict[str, nn.Module]:
-        out = {"novelty_model": self.model, "novelty_transform": self.transform}
-        if self.stream is not None:
-            out["intrinsic_stream"] = self.stream
-        return out
-
-    def optimizers(self) -> dict:
-        return {"novelty": self.optimizer}
-
-
-@dataclass
-class Agent:
-    """Everything that learns in a run.
+# ----------------------------------------------------------------------------- rewards
+@dataclass(frozen=True)
+class RewardKeys:
+    """The reward (under ``"next"``) each critic regresses on.
 
     Attributes:
-        algorithm: ``trpo`` | ``ppo`` | ``trpo_exp`` | ``dual_trpo``.
-        policy: the policy that is evaluated, saved as the checkpoint's ``"policy"`` and
-            returned (the target policy π for Dual TRPO).
-        collect_policy: the policy the collector runs (the behaviour policy μ for Dual TRPO).
-        loss: the loss module (``TRPOLoss``, ``ClipPPOLoss`` or ``DualTRPOLoss``).
+        critic: the critic of the policy step (TRPO, PPO, TRPO-EXP; Dual TRPO's behaviour μ).
+        target_critic: Dual TRPO's target critic (always the extrinsic reward), else ``None``.
+        intrinsic_critic: V_int's (``novelty.intrinsic_critic``), else ``None``.
     """
 
-    algorithm: str
-    cfg: object
-    policy: nn.Module
-    collect_policy: nn.Module
-    loss: nn.Module
-    optimizers: dict
-    novelty: NoveltyStage | None = None
-    iteration: int = 0
-
-    # ------------------------------------------------------------------ state
-    def modules(self) -> dict[str, nn.Module]:
-        out = {"loss": self.loss}
-        if self.novelty is not None:
-            out.update(self.novelty.modules())
-        return out
-
-    def all_optimizers(self) -> dict:
-        out = dict(self.optimizers)
-        if self.novelty is not None:
-            out.update(self.novelty.optimizers())
-        return out
-
-    def state_dict(self) -> dict:
-        return {
-            "modules": {k: m.state_dict() for k, m in self.modules().items()},
-            "optimizers": {k: o.state_dict() for k, o in self.all_optimizers().items()},
-        }
-
-    def load_state_dict(self, state: dict) -> None:
-        for k, m in self.modules().items():
-            m.load_state_dict(state["modules"][k])
-        for k, o in self.all_optimizers().items():
-            o.load_state_dict(state["optimizers"][k])
-
-    # ---------------------------------------------------------------- update
-    def update(self, batch: TensorDictBase) -> dict:
-        """One iteration of learning on a collected batch (see the module docstring)."""
-        self.iteration += 1
-        row: dict = {}
-        if self.novelty is not None:
-            row.update(self.novelty.annotate(batch))  # Alg. 3 lines 5-6 / Alg. 4 lines 5-7
-            if self.iteration % self.novelty.update_every == 0:  # Alg. 3 line 7 / Alg. 4 line 8
-                row["novelty_loss"] = self.novelty.train(batch)
-        if self.algorithm == "ppo":
-            row.update(self._ppo_update(batch))
-        elif self.algorithm == "dual_trpo":
-            row.update(self._dual_update(batch))
-        else:
-            row.update(self._trpo_update(batch))
-        return row
-
-    def _add_intrinsic_stream(self, batch: TensorDictBase) -> None:
-        """Â ← Â_ext + β·Â_int when the intrinsic reward has its own critic (Burda et al.)."""
-        if self.novelty is not None and self.novelty.stream is not None:
-            self.novelty.stream(batch)
-
-    def _with_intrinsic_critic(self, critic_loss, keys: list):
-        """The critic regression, plus V_int's when there is an intrinsic stream."""
-        stream = None if self.novelty is None else self.novelty.stream
-        if stream is None:
-            return critic_loss, keys
-        return (lambda mb: critic_loss(mb) + stream.loss_critic(mb)), [*keys, stream.value_target_key]
-
-    def _trpo_update(self, batch: TensorDictBase) -> dict:
-        value = self.cfg.value
-        keys = self.loss.tensor_keys
-        with torch.no_grad():
-            self.loss.value_estimator(batch)  # Alg. 1 lines 5-6
-            self._add_intrinsic_stream(batch)
-        explained = _explained_variance(batch, keys.value, keys.value_target)
-        info = self.loss.trust_region_step(batch)  # lines 7-9
-        critic_loss, critic_keys = self._with_intrinsic_critic(
-            self.loss.loss_critic, [*self.loss.critic_network.in_keys, keys.value_target]
-        )
-        value_loss = fit_critic(critic_loss, self.optimizers["critic"], batch, critic_keys, value.epochs,
-                                value.minibatch_size)
-        return {
-            "kl": float(info["kl"]),
-            "surrogate_improvement": float(info["surrogate_improvement"]),
-            "line_search_steps": int(info["line_search_steps"]),
-            "accepted": int(info["accepted"]),
-            "value_loss": value_loss,
-            "explained_variance": explained,
-            "entropy": float(info["entropy"]),
-        }
-
-    def _dual_update(self, batch: TensorDictBase) -> dict:
-        value = self.cfg.value
-        keys = self.loss.tensor_keys
-        with torch.no_grad():
-            self.loss.value_estimator(batch)  # Alg. 4 lines 9-10 and 13-14
-            self._add_intrinsic_stream(batch)  # behaviour only
-        explained = _explained_variance(batch, keys.value, keys.value_target)
-        explained_target = _explained_variance(batch, keys.target_value, keys.target_value_target)
-        info = self.loss.trust_region_step(batch)  # lines 11-12 and 15-16 (policy steps)
-        critic_loss, critic_keys = self._with_intrinsic_critic(
-            lambda mb: self.loss.loss_critic(mb)[0],
-            [*self.loss.behavior_critic.in_keys, *self.loss.target_critic.in_keys, keys.value_target,
-             keys.target_value_target],
-        )
-        fit_critic(critic_loss, self.optimizers["critic"], batch, set(critic_keys), value.epochs,
-                   value.minibatch_size)
-        with torch.no_grad():
-            _, behavior_value_loss, target_value_loss = self.loss.loss_critic(batch.reshape(-1))
-        sync = self.loss.synchronize(batch)  # line 17
-        return {
-            "kl": float(info["behavior_kl"]),
-            "surrogate_improvement": float(info["behavior_surrogate_improvement"]),
-            "line_search_steps": int(info["behavior_line_search_steps"]),
-            "accepted": int(info["behavior_accepted"]),
-            "value_loss": float(behavior_value_loss),
-            "explained_variance": explained,
-            "entropy": float(info["target_entropy"]),
-            "target_kl": float(info["target_kl"]),
-            "target_surrogate_improvement": float(info["target_surrogate_improvement"]),
-            "target_line_search_steps": int(info["target_line_search_steps"]),
-            "target_accepted": int(info["target_accepted"]),
-            "is_ratio_mean": float(info["is_ratio_mean"]),
-            "is_ratio_max": float(info["is_ratio_max"]),
-            "ess": float(info["ess"]),
-            "kl_target_behavior": float(sync["kl_target_behavior"]),
-            "synced": int(sync["synced"]),
-            "target_value_loss": float(target_value_loss),
-            "target_explained_variance": explained_target,
-        }
-
-    def _ppo_update(self, batch: TensorDictBase) -> dict:
-        ppo = self.cfg.ppo
-        optimizer = self.optimizers["ppo"]
-        params = [p for g in optimizer.param_groups for p in g["params"]]
-        with torch.no_grad():
-            self.loss.value_estimator(batch)
-        explained = _explained_variance(batch, "state_value", "value_target")
-        flat = batch.reshape(-1)
-        kls, clips, value_losses, entropies = [], [], [], []
-        for _ in range(ppo.epochs):
-            for idx in torch.randperm(flat.numel()).split(ppo.minibatch_size):
-                out = self.loss(flat[idx])
-                total = out["loss_objective"] + out["loss_critic"] + out.get("loss_entropy", 0.0)
-                optimizer.zero_grad(set_to_none=True)
-                total.backward()
-                torch.nn.utils.clip_grad_norm_(params, ppo.max_grad_norm)
-                optimizer.step()
-                kls.append(float(out["kl_approx"]))
-                clips.append(float(out["clip_fraction"]))
-                value_losses.append(out["loss_critic"].item())
-                entropies.append(float(out["entropy"]))
-        return {
-            "kl": kls[-1],
-            "clip_fraction": sum(clips) / len(clips),
-            "value_loss": sum(value_losses) / len(value_losses),
-            "explained_variance": explained,
-            "entropy": sum(entropies) / len(entropies),
-        }
+    critic: str
+    target_critic: str | None = None
+    intrinsic_critic: str | None = None
 
 
+def reward_keys(cfg) -> RewardKeys:
+    """The one place that decides which reward each critic reads: the novelty algorithms'
+    policy critic learns r + β·r_int, unless the intrinsic reward has its own critic
+    (then it learns r and V_int learns r_int); everything else learns the extrinsic r."""
+    novelty = cfg.algorithm in NOVELTY_ALGORITHMS
+    separate = novelty and cfg.novelty.intrinsic_critic
+    return RewardKeys(
+        critic=TOTAL_REWARD if novelty and not separate else REWARD,
+        target_critic=REWARD if cfg.algorithm == "dual_trpo" else None,
+        intrinsic_critic=INTRINSIC_REWARD if separate else None,
+    )
+
+
+# ----------------------------------------------------------------------------- factory
 def build_agent(cfg, env) -> Agent:
-    """Networks, loss, optimisers (and novelty stage) for ``cfg.algorithm`` on ``env``."""
+    """Networks, loss, optimisers (and novelty stage) for ``cfg.algorithm`` on ``env``, as
+    the algorithm's :data:`AGENTS` class."""
+    if cfg.algorithm not in AGENTS:
+        raise ValueError(f"algorithm must be one of {sorted(AGENTS)}, got {cfg.algorithm!r}")
     model, trpo, value = cfg.model, cfg.trpo, cfg.value
     net_kwargs = dict(hidden_sizes=tuple(model.hidden_sizes), activation=model.activation)
     obs_spec, act_spec = env.observation_spec, env.action_spec
@@ -347,16 +163,20 @@ def build_agent(cfg, env) -> Agent:
         fvp_subsample=trpo.fvp_subsample,
     )
     gae = dict(gamma=value.gamma, lmbda=value.lmbda)
-    obs_dim = int(obs_spec["observation"].shape[-1])
-    novelty = NoveltyStage(cfg, obs_dim) if cfg.algorithm in ("trpo_exp", "dual_trpo") else None
-    intrinsic_critic_params = []
-    if novelty is not None and cfg.novelty.intrinsic_critic:
-        novelty.stream = IntrinsicAdvantage(
+    critic_fit = dict(critic_epochs=value.epochs, critic_minibatch_size=value.minibatch_size)
+    rewards = reward_keys(cfg)
+    # the novelty stage and V_int are built before the policy's networks (the order fixes
+    # the initial weights drawn from the seed)
+    novelty = intrinsic = None
+    if cfg.algorithm in NOVELTY_ALGORITHMS:
+        novelty = NoveltyStage(cfg, obs_dim=int(obs_spec["observation"].shape[-1]))
+    if rewards.intrinsic_critic is not None:
+        intrinsic = IntrinsicAdvantage(
             make_value_network(obs_spec, out_key="intrinsic_state_value", **net_kwargs),
             beta=cfg.novelty.beta, gamma=cfg.novelty.gamma, lmbda=value.lmbda, episodic=cfg.novelty.episodic,
-            loss_critic_type=value.loss_type,
+            reward_key=rewards.intrinsic_critic, loss_critic_type=value.loss_type,
         )
-        intrinsic_critic_params = list(novelty.stream.critic.parameters())
+    intrinsic_params = [] if intrinsic is None else list(intrinsic.critic.parameters())
 
     if cfg.algorithm == "ppo":
         policy, critic = actor(), make_value_network(obs_spec, **net_kwargs)
@@ -364,9 +184,11 @@ def build_agent(cfg, env) -> Agent:
             policy, critic, clip_epsilon=cfg.ppo.clip_epsilon, entropy_coeff=cfg.ppo.entropy_coeff,
             normalize_advantage=True, loss_critic_type=value.loss_type,
         )
+        loss.set_keys(reward=rewards.critic)
         loss.make_value_estimator(ValueEstimators.GAE, **gae)
         optimizer = torch.optim.Adam(loss.parameters(), lr=cfg.ppo.lr)
-        return Agent(cfg.algorithm, cfg, policy, policy, loss, {"ppo": optimizer})
+        return PPOAgent(loss, optimizer, epochs=cfg.ppo.epochs, minibatch_size=cfg.ppo.minibatch_size,
+                        max_grad_norm=cfg.ppo.max_grad_norm)
 
     if cfg.algorithm == "dual_trpo":
         dual = cfg.dual
@@ -382,17 +204,16 @@ def build_agent(cfg, env) -> Agent:
             sync_kl=dual.sync_kl,
             **trust_region,
         )
-        if novelty.stream is not None:  # the behaviour's own critic learns the extrinsic part only
-            loss.set_keys(total_reward=loss.tensor_keys.reward)
+        loss.set_keys(total_reward=rewards.critic, reward=rewards.target_critic)
         loss.make_value_estimator(ValueEstimators.GAE, **gae)
-        critics = [*loss.behavior_critic.parameters(), *loss.target_critic.parameters(), *intrinsic_critic_params]
-        optimizer = torch.optim.Adam(critics, lr=value.lr)
-        return Agent(cfg.algorithm, cfg, target_actor, behavior_actor, loss, {"critic": optimizer}, novelty)
+        critics = [*loss.behavior_critic.parameters(), *loss.target_critic.parameters(), *intrinsic_params]
+        return DualTRPOAgent(loss, torch.optim.Adam(critics, lr=value.lr), novelty, intrinsic, **critic_fit)
 
     policy, critic = actor(), make_value_network(obs_spec, **net_kwargs)
     loss = TRPOLoss(policy, critic, **trust_region)
-    if novelty is not None and novelty.stream is None:  # trpo_exp: the unmodified loss reads r + β·r_int
-        loss.set_keys(reward="total_reward")
+    loss.set_keys(reward=rewards.critic)
     loss.make_value_estimator(ValueEstimators.GAE, **gae)
-    optimizer = torch.optim.Adam([*critic.parameters(), *intrinsic_critic_params], lr=value.lr)
-    return Agent(cfg.algorithm, cfg, policy, policy, loss, {"critic": optimizer}, novelty)
+    optimizer = torch.optim.Adam([*critic.parameters(), *intrinsic_params], lr=value.lr)
+    if cfg.algorithm == "trpo_exp":
+        return TRPOExpAgent(loss, optimizer, novelty, intrinsic, **critic_fit)
+    return TRPOAgent(loss, optimizer, **critic_fit)

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,6 +25,7 @@ from tqdm import tqdm
 import curiosity_rl
 from curiosity_rl.envs import get_obs_norm, make_env, make_eval_env
 from curiosity_rl.training.agent import Agent, build_agent, metric_columns
+from curiosity_rl.training.atomic import atomic_write_text
 from curiosity_rl.training.checkpoint import (
     CheckpointError,
     load_checkpoint,
@@ -34,14 +34,16 @@ from curiosity_rl.training.checkpoint import (
     set_rng_state,
 )
 from curiosity_rl.training.config import Config, config_to_dict, save_config
-from curiosity_rl.training.evaluation import evaluate
+from curiosity_rl.training.evaluation import EVAL_SEED_OFFSET, evaluate
 from curiosity_rl.training.loggers import RunLogger
 from curiosity_rl.training.metrics import MetricsWriter, peak_resident_memory_mb, resident_memory_mb
 
 __all__ = ["train", "TrainResult", "RunExistsError", "CHECKPOINT"]
 
 CHECKPOINT = Path("checkpoints") / "last.pt"
-_EVAL_SEED_OFFSET = 1_000_003  # evaluation episodes never share the training env's seeds
+# a run resumed at iteration i seeds its training env seed + RESUME_SEED_STRIDE * i (a prime),
+# so a resumed run's env streams are fixed by the iteration it restarts at
+RESUME_SEED_STRIDE = 7919
 
 
 class RunExistsError(Exception):
@@ -96,7 +98,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
     torch.manual_seed(cfg.seed)
     iteration = 0 if checkpoint is None else checkpoint["iteration"]
     # a resumed run re-seeds its env deterministically from the iteration it restarts at
-    env = make_env(cfg.env, seed=cfg.seed + 7919 * iteration)
+    env = make_env(cfg.env, seed=cfg.seed + RESUME_SEED_STRIDE * iteration)
     agent = build_agent(cfg, env)
     obs_norm = get_obs_norm(env)
     frames, wall_time, next_eval = 0, 0.0, cfg.eval.every_frames
@@ -108,7 +110,6 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
                 obs_norm.load_state_dict(checkpoint["obs_norm"])
         except (KeyError, RuntimeError, ValueError) as exc:
             raise CheckpointError(f"checkpoint {run_dir / CHECKPOINT} does not fit this config: {exc}") from None
-        agent.iteration = iteration
         frames, wall_time = checkpoint["frames"], checkpoint["wall_time_s"]
         next_eval, last_eval = checkpoint["next_eval"], checkpoint["last_eval"]
         set_rng_state(checkpoint["rng"])
@@ -120,7 +121,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
     save_config(cfg, run_dir / "config.yaml")
     metrics = MetricsWriter(run_dir / "metrics.csv", metric_columns(cfg.algorithm),
                             keep_rows=None if checkpoint is None else iteration)
-    eval_env = make_eval_env(cfg.env, seed=cfg.seed + _EVAL_SEED_OFFSET,
+    eval_env = make_eval_env(cfg.env, seed=cfg.seed + EVAL_SEED_OFFSET,
                              obs_norm_state_dict=None if obs_norm is None else obs_norm.state_dict())
     run_logger = RunLogger(cfg, run_dir, frames=frames)  # TensorBoard / W&B, videos (logger.*)
 
@@ -154,8 +155,8 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
         tick = time.perf_counter()
         for batch in collector:
             # ---- learn (advantages -> trust-region step(s) -> critic epochs [-> sync])
-            row = agent.update(batch)
             iteration += 1
+            row = agent.update(batch, iteration)
             batch_frames = batch.numel() * repeat  # simulator frames of this batch
             frames += batch_frames
             now = time.perf_counter()
@@ -202,9 +203,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
         "final_eval_lengths": last_eval["lengths"],
         "curiosity_rl_version": curiosity_rl.__version__,
     }
-    tmp = run_dir / "summary.json.tmp"
-    tmp.write_text(json.dumps(summary, indent=2) + "\n")
-    os.replace(tmp, run_dir / "summary.json")
+    atomic_write_text(run_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
     run_logger.close()
     env.close(raise_if_closed=False)  # a SerialEnv may already be shut by its collector
     eval_env.close()

@@ -1,0 +1,78 @@
+"""Dual TRPO (report Algorithm 4): the novelty stage, both policy steps, both critics, sync."""
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDictBase
+
+from curiosity_rl.objectives import DualTRPOLoss, IntrinsicAdvantage
+from curiosity_rl.training.novelty_stage import NoveltyStage
+from curiosity_rl.training.updates.base import (
+    Agent,
+    batch_explained_variance,
+    critic_value_loss,
+    fit_critic,
+    policy_std,
+    step_columns,
+)
+
+__all__ = ["DualTRPOAgent"]
+
+
+class DualTRPOAgent(Agent):
+    """The behaviour policy μ (``loss.behavior_actor``) collects and explores on the reward
+    :func:`~curiosity_rl.training.agent.reward_keys` assigns it; the target policy π
+    (``loss.target_actor``, the evaluated one) learns off-policy on the extrinsic reward.
+    ``critic_optimizer`` fits both critics (and V_int, with ``intrinsic``, which serves μ
+    only). The sync schedule counts iterations in ``loss``'s own buffer."""
+
+    algorithm = "dual_trpo"
+
+    def __init__(self, loss: DualTRPOLoss, critic_optimizer: torch.optim.Optimizer, novelty: NoveltyStage,
+                 intrinsic: IntrinsicAdvantage | None = None, *, critic_epochs: int, critic_minibatch_size: int):
+        super().__init__(loss.target_actor, loss.behavior_actor, loss, {"critic": critic_optimizer}, novelty,
+                         intrinsic)
+        self.critic_epochs, self.critic_minibatch_size = critic_epochs, critic_minibatch_size
+
+    def update(self, batch: TensorDictBase, iteration: int) -> dict:
+        loss, keys, intrinsic = self.loss, self.loss.tensor_keys, self.intrinsic
+        behavior, target = loss.behavior_loss, loss.target_loss
+        row = self.novelty.annotate(batch)  # Alg. 4 lines 5-7: r_int and r + β·r_int
+        if self.novelty.due(iteration):  # line 8: train the novelty model
+            row["novelty_loss"] = self.novelty.train(batch)
+        with torch.no_grad():
+            loss.value_estimator(batch)  # lines 9-10 and 13-14: Â (μ's reward), Â' (extrinsic)
+            if intrinsic is not None:
+                intrinsic(batch)  # μ only: Â ← Â_ext + β·Â_int
+        explained = batch_explained_variance(batch, keys.value, keys.value_target)
+        explained_target = batch_explained_variance(batch, keys.target_value, keys.target_value_target)
+        info = loss.trust_region_step(batch)  # lines 11-12 and 15-16: both policy steps
+        critic_keys = [*loss.behavior_critic.in_keys, *loss.target_critic.in_keys, keys.value_target,
+                       keys.target_value_target]
+
+        def critic_loss(mb: TensorDictBase) -> torch.Tensor:  # lines 12 and 16 (+ V_int)
+            both = behavior.loss_critic(mb) + target.loss_critic(mb)
+            return both if intrinsic is None else both + intrinsic.loss_critic(mb)
+
+        if intrinsic is not None:
+            critic_keys.append(intrinsic.value_target_key)
+        fit_critic(critic_loss, self.optimizers["critic"], batch, set(critic_keys), self.critic_epochs,
+                   self.critic_minibatch_size)
+        value_loss = critic_value_loss(behavior.loss_critic, batch)
+        target_value_loss = critic_value_loss(target.loss_critic, batch)
+        sync = loss.synchronize(batch)  # line 17
+        row.update(step_columns(info, prefix="behavior_"))
+        row.update(step_columns(info, prefix="target_", column_prefix="target_"))
+        row.update(
+            value_loss=value_loss,
+            explained_variance=explained,
+            entropy=float(info["target_entropy"]),
+            is_ratio_mean=float(info["is_ratio_mean"]),
+            is_ratio_max=float(info["is_ratio_max"]),
+            ess=float(info["ess"]),
+            kl_target_behavior=float(sync["kl_target_behavior"]),
+            synced=int(sync["synced"]),
+            target_value_loss=target_value_loss,
+            target_explained_variance=explained_target,
+            policy_std=policy_std(self.policy),
+        )
+        return row
