@@ -1,4 +1,4 @@
-"""Diagnostics shared by the losses and the training loop."""
+"""Small diagnostics shared by the losses and the training loop's metrics."""
 from __future__ import annotations
 
 import torch
@@ -7,12 +7,13 @@ __all__ = ["explained_variance"]
 
 
 def explained_variance(value: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
-    """1 - Var[R̂ - V] / Var[R̂]: 1 for a perfect critic, 0 for a constant one, negative
-    when the critic is worse than its mean (the quantity SB3 and ClipPPOLoss log).
+    """1 - Var[target - value] / Var[target]: how much of the value targets' variance the
+    critic's predictions explain (1 is perfect, 0 is no better than a constant, negative
+    is worse). The denominator is clamped at 1e-8 for constant targets.
 
     Examples:
-        >>> import torch
-        >>> float(explained_variance(torch.tensor([1.0, 2.0, 3.0]), torch.tensor([1.0, 2.0, 3.0])))
-        1.0
+        >>> t = torch.tensor([1.0, 2.0, 3.0, 4.0])
+        >>> float(explained_variance(t, t)), float(explained_variance(torch.zeros(4) + t.mean(), t))
+        (1.0, 0.0)
     """
     return 1 - (target - value).var() / target.var().clamp_min(1e-8)
