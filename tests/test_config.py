@@ -37,7 +37,8 @@ def _error(config_path=None, overrides=()) -> str:
 def test_defaults_load():
     cfg = load_config(None, [])
     assert isinstance(cfg, Config)
-    assert cfg.algorithm == "trpo" and cfg.seed == 0 and cfg.torch_threads == 1 and cfg.device == "cpu"
+    assert cfg.algorithm == "trpo" and cfg.seed == 0 and cfg.torch_threads == 1
+    assert not hasattr(cfg, "device")  # removed: everything runs on the CPU
     assert cfg.env.backend == "gym" and cfg.env.name == "Hopper-v5" and cfg.env.num_envs == 1
     assert cfg.env.normalize_obs is True and cfg.env.max_episode_steps is None
     assert (cfg.collector.total_frames, cfg.collector.frames_per_batch) == (1_000_000, 1024)
@@ -54,7 +55,7 @@ def test_defaults_load():
     assert cfg.dual.target_value_estimator == "gae"
     assert (cfg.eval.episodes, cfg.eval.every_frames) == (5, 50_000)
     assert cfg.checkpoint.every_iterations == 10
-    assert cfg.logger.backend == "csv" and cfg.logger.progress_bar is True
+    assert cfg.logger.backend == "none" and cfg.logger.progress_bar is True
     assert cfg.output_dir == os.path.join("runs", "trpo_Hopper-v5_s0")
 
 
@@ -232,9 +233,9 @@ def test_dmc_names():
         (["novelty.model=icm"], "novelty.model: 'icm' is not one of 'ae', 'rnd'"),
         (["novelty.normalization=max"], "novelty.normalization"),
         (["dual.target_value_estimator=td"], "dual.target_value_estimator"),
-        (["logger.backend=mlflow"], "logger.backend: 'mlflow' is not one of 'csv', 'tensorboard', 'wandb'"),
-        (["device=tpu"], "device"),
-        (["device=cuda"], "device"),
+        (["logger.backend=mlflow"], "logger.backend: 'mlflow' is not one of 'none', 'tensorboard', 'wandb'"),
+        (["device=tpu"], "device: 'tpu' is not supported"),
+        (["device=cuda"], "device: 'cuda' is not supported"),
         (["env.name=Hoper-v5"], "env.name: unknown gymnasium env id 'Hoper-v5' (did you mean 'Hopper-v5'?)"),
         (["env.backend=dmc", "env.name=walkr-walk"], "env.name: unknown dm-control domain 'walkr' (did you mean 'walker'?)"),
         (["env.backend=dmc", "env.name=walker-wlk"], "env.name: unknown dm-control task 'wlk' of domain 'walker' (did you mean 'walker-walk'?)"),
@@ -378,3 +379,45 @@ def test_env_vectorization_key():
     msg = _error(None, ["env.vectorization=subproc"])
     assert msg.startswith("env.vectorization: 'subproc' is not one of 'auto', 'serial', 'gym_sync'"), msg
 
+
+
+# --------------------------------------------------------------------------- configs of older versions
+_OLD_SAVED = "seed: 5\ndevice: cpu\nlogger: {backend: csv, progress_bar: true}\ntrpo: {max_kl: 0.02}\n"
+
+
+def test_old_device_and_csv_backend(tmp_path):
+    cfg = load_config(_write(tmp_path / "old.yaml", _OLD_SAVED), [])
+    assert not hasattr(cfg, "device") and cfg.logger.backend == "none" and cfg.trpo.max_kl == 0.02
+    assert load_config(None, ["logger.backend=csv"]).logger.backend == "none"
+    assert config_from_dict({"device": "cpu"}) == load_config(None, [])  # an old checkpoint's dict
+    for bad in ({"device": "cuda"}, {"device": "cuda:1"}, {"device": None}):
+        with pytest.raises(ConfigError, match=r"^device: .* is not supported; the key was removed") as info:
+            config_from_dict(bad)
+        assert "\n" not in str(info.value)
+    assert "device" not in config_to_dict(cfg)
+
+
+def test_resume_an_old_run_dir(tmp_path):
+    run_dir = tmp_path / "old_run"
+    run_dir.mkdir()
+    _write(run_dir / "config.yaml", _OLD_SAVED)
+    cfg, _ = parse_args(["--resume", str(run_dir), "logger.progress_bar=false"])
+    assert cfg.seed == 5 and cfg.trpo.max_kl == 0.02 and cfg.logger.backend == "none"
+    same = _write(tmp_path / "same.yaml", "seed: 5\ntrpo: {max_kl: 0.02}\n")  # a new config, no device
+    assert parse_args(["--config", same, "--resume", str(run_dir)])[0].seed == 5
+    other = _write(tmp_path / "other.yaml", "seed: 5\ntrpo: {max_kl: 0.03}\n")
+    with pytest.raises(ConfigError, match=r"^trpo.max_kl: differs"):
+        parse_args(["--config", other, "--resume", str(run_dir)])
+
+
+def test_omegaconf_is_stricter_nowhere_less(tmp_path):
+    """Values OmegaConf alone would convert are still type errors (the one-line contract)."""
+    for text, expected in [("seed: '5'\n", "seed: expected int, got str '5'"),
+                           ("trpo: {max_kl: '0.1'}\n", "trpo.max_kl: expected float, got str '0.1'"),
+                           ("env: {normalize_obs: 'yes'}\n", "env.normalize_obs: expected bool, got str 'yes'"),
+                           ("trpo: {max_kl: .inf}\n", "trpo.max_kl: expected a finite float, got inf"),
+                           ("trpo: {max_kl: {a: 1}}\n", "trpo.max_kl: expected float, got dict {'a': 1}"),
+                           ("env: {max_episode_steps: 1.5}\n", "env.max_episode_steps: expected int, got float 1.5"),
+                           ("seed: 1\nseed: 2\n", "dup.yaml: YAML syntax error at line 2")]:
+        msg = _error(_write(tmp_path / "dup.yaml", text))
+        assert expected in msg, msg

@@ -1,26 +1,43 @@
-"""Typed, validated run configuration.
+"""Typed, validated run configuration, on OmegaConf structured configs.
 
-A run is described by one :class:`Config`: a tree of dataclasses whose fields each carry
-a one-line help string (``field(metadata={"help": ...})``) and, where relevant, the
-allowed choices or range. Defaults follow OpenAI Baselines' TRPO (``trpo_mpi``) as used
-by the report.
+A run is described by one :class:`Config`: a tree of dataclasses (the OmegaConf schema) whose
+fields each carry a one-line help string and, where relevant, the allowed choices or range
+(``_f(default, help, choices=..., ge=...)``). Defaults follow OpenAI Baselines' TRPO
+(``trpo_mpi``) as used by the report. What the rest of the library gets is a plain
+:class:`Config` dataclass instance (``OmegaConf.to_object``).
 
 A configuration is built from, in order of increasing priority:
 
-1. the dataclass defaults;
-2. a YAML file, which may name a parent with ``base: other.yaml`` (resolved relative to
-   the file that names it, merged recursively with the child winning, chains allowed,
-   cycles rejected);
-3. dotted command-line overrides ``key.sub=value``, whose value is parsed as YAML
-   (``dual.sync_kl=null``, ``model.hidden_sizes=[32,32]``, ``value.lr=1e-4``).
+1. the dataclass defaults (``OmegaConf.structured``);
+2. a YAML file (``OmegaConf.load``), which may name a parent with ``base: other.yaml``
+   (resolved relative to the file that names it, merged with ``OmegaConf.merge``, the child
+   winning, chains allowed, cycles rejected);
+3. dotted command-line overrides ``key.sub=value`` (``merge_with_dotlist``; the value is
+   YAML, read by OmegaConf's loader, so ``value.lr=1e-4`` is a float).
 
-Everything is checked before anything runs (types, ranges, enum choices, cross-field
-constraints, that the environment exists); every problem is a :class:`ConfigError` whose
-message is one line naming the offending dotted key or file. Nothing here creates files
-or directories, except :func:`save_config` writing the file it is asked to write.
+Everything is checked before anything runs: OmegaConf rejects unknown keys and values that do
+not convert to the field's type; on top of that a bool or str field takes only a bool or str
+(OmegaConf would turn ``1`` into ``True`` and ``5`` into ``'5'``), an int field takes an
+integral float (``collector.total_frames=1e6``), and the range, choice and cross-field checks
+and that the environment exists are ours. Every problem is a :class:`ConfigError` whose
+message is one line naming the offending dotted key or file (OmegaConf's multi-line errors are
+rewritten from their ``full_key``). Nothing here creates files or directories, except
+:func:`save_config` writing the file it is asked to write.
 
-YAML note: plain PyYAML reads ``1e-4`` (no dot) as a *string*; the loader used here
-resolves such scientific notation as floats, as YAML 1.2 does.
+Every group stays in every run's config, whichever the algorithm: the groups are shared
+(``value``, ``trpo`` and ``novelty`` serve several algorithms), a full record keeps a run's
+``config.yaml``, its checkpoint and ``benchmarks/results`` ``resolved_config`` readable by one
+schema, and resume / sweep / report compare saved and new configs key by key, which a config
+without the unused groups would make depend on the library version that wrote it.
+
+Length: the schema with its help strings is ~190 lines of this file; of the rest, OmegaConf does
+the YAML, merging, dotted overrides and unknown keys, and what remains is what it does not: the
+strict leaf types above, rewriting its errors into one line, ranges and choices, the env-name
+checks with did-you-mean hints, ``--help`` and the resume rules.
+
+Old configs: the removed top-level ``device`` key (it was validated, never applied; everything
+runs on the CPU) is dropped when it is ``cpu`` and an error otherwise; ``logger.backend: csv``
+is read as its new name ``none``.
 
 Examples:
     >>> cfg = load_config(None, ["trpo.max_kl=0.02", "env.name=walker-walk", "env.backend=dmc"])
@@ -36,8 +53,10 @@ Examples:
 from __future__ import annotations
 
 import argparse
+import copy
 import dataclasses
 import difflib
+import io
 import math
 import os
 import re
@@ -48,30 +67,14 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import yaml
+from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import ConfigKeyError, OmegaConfBaseException, ValidationError
 
 __all__ = [
-    "ConfigError",
-    "Config",
-    "EnvConfig",
-    "CollectorConfig",
-    "ModelConfig",
-    "TRPOConfig",
-    "ValueConfig",
-    "PPOConfig",
-    "NoveltyConfig",
-    "DualConfig",
-    "EvalConfig",
-    "CheckpointConfig",
-    "LoggerConfig",
-    "load_config",
-    "config_from_dict",
-    "config_to_dict",
-    "flatten_keys",
-    "save_config",
-    "default_output_dir",
-    "help_text",
-    "parse_args",
-    "RESUME_OVERRIDABLE",
+    "ConfigError", "Config", "EnvConfig", "CollectorConfig", "ModelConfig", "TRPOConfig", "ValueConfig",
+    "PPOConfig", "NoveltyConfig", "DualConfig", "EvalConfig", "CheckpointConfig", "LoggerConfig",
+    "load_config", "config_from_dict", "config_to_dict", "flatten_keys", "save_config", "default_output_dir",
+    "help_text", "parse_args", "RESUME_OVERRIDABLE",
 ]
 
 
@@ -235,9 +238,10 @@ class CheckpointConfig:
 class LoggerConfig:
     """Metrics logging."""
 
-    backend: str = _f("csv", "where metrics rows go besides metrics.csv (always written): 'csv' = "
-                      "nowhere else, 'tensorboard' (RUN_DIR/tensorboard), 'wandb' (offline, RUN_DIR/wandb)",
-                      choices=("csv", "tensorboard", "wandb"))
+    backend: str = _f("none", "where metrics rows go besides metrics.csv (always written): 'none' = "
+                      "nowhere else ('csv', its old name, is read as 'none'), 'tensorboard' "
+                      "(RUN_DIR/tensorboard), 'wandb' (offline, RUN_DIR/wandb)",
+                      choices=("none", "tensorboard", "wandb"))
     progress_bar: bool = _f(True, "show a tqdm progress bar")
     video_every_frames: int | None = _f(None, "record one deterministic episode as RUN_DIR/videos/"
                                         "frames_<F>.mp4 every this many frames and at the end "
@@ -253,7 +257,6 @@ class Config:
     seed: int = _f(0, "random seed (torch, environments)", ge=0)
     output_dir: str = _f("", "run directory; empty = runs/{algorithm}_{env.name}_s{seed}")
     torch_threads: int = _f(1, "torch.set_num_threads value", ge=1)
-    device: str = _f("cpu", "torch device for the networks (cpu, cuda, cuda:N)")
     env: EnvConfig = field(default_factory=EnvConfig, metadata={"help": EnvConfig.__doc__})
     collector: CollectorConfig = field(default_factory=CollectorConfig,
                                        metadata={"help": CollectorConfig.__doc__})
@@ -273,104 +276,59 @@ class Config:
 RESUME_OVERRIDABLE: tuple[str, ...] = ("collector.total_frames", "eval.", "logger.")
 
 _BASE_KEY = "base"
+_GROUPS = {f.name: f for f in dataclasses.fields(Config) if dataclasses.is_dataclass(f.default_factory)}
 
 
 # --------------------------------------------------------------------------- schema helpers
-def _hints(cls: type) -> dict[str, Any]:
-    return typing.get_type_hints(cls)
-
-
-def _is_group(tp: Any) -> bool:
-    return isinstance(tp, type) and dataclasses.is_dataclass(tp)
-
-
 def _unwrap_optional(tp: Any) -> tuple[Any, bool]:
-    if typing.get_origin(tp) in (typing.Union, types.UnionType):
-        args = [a for a in typing.get_args(tp) if a is not type(None)]
-        if len(args) == 1 and len(typing.get_args(tp)) == 2:
-            return args[0], True
+    args = typing.get_args(tp)
+    if typing.get_origin(tp) in (typing.Union, types.UnionType) and len(args) == 2 and type(None) in args:
+        return next(a for a in args if a is not type(None)), True
     return tp, False
 
 
 def _type_name(tp: Any) -> str:
     base, optional = _unwrap_optional(tp)
-    if typing.get_origin(base) is list:
-        (elem,) = typing.get_args(base)
-        name = f"list[{elem.__name__}]"
-    else:
-        name = base.__name__
+    name = f"list[{typing.get_args(base)[0].__name__}]" if typing.get_origin(base) is list else base.__name__
     return f"{name} | None" if optional else name
 
 
 def _leaves(cls: type = Config, prefix: str = "") -> list[tuple[str, dataclasses.Field, Any]]:
     """All (dotted key, field, type) leaves of a config dataclass, in declaration order."""
-    out = []
-    hints = _hints(cls)
+    hints, out = typing.get_type_hints(cls), []
     for f in dataclasses.fields(cls):
-        tp = hints[f.name]
-        if _is_group(tp):
-            out.extend(_leaves(tp, f"{prefix}{f.name}."))
+        if dataclasses.is_dataclass(hints[f.name]):
+            out += _leaves(hints[f.name], f"{prefix}{f.name}.")
         else:
-            out.append((prefix + f.name, f, tp))
+            out.append((prefix + f.name, f, hints[f.name]))
     return out
 
 
-def _all_keys() -> list[str]:
-    keys = [k for k, _, _ in _leaves()]
-    keys += [f.name for f in dataclasses.fields(Config) if _is_group(_hints(Config)[f.name])]
-    return keys
+_LEAVES = {key: (f, tp) for key, f, tp in _leaves()}
 
 
 def _suggest(key: str) -> str:
-    match = difflib.get_close_matches(key, _all_keys(), n=1, cutoff=0.6)
+    keys = [*_LEAVES, *_GROUPS]
+    match = difflib.get_close_matches(key, keys, n=1, cutoff=0.6)
     if not match:  # a typo in the last component only: compare against siblings
         head, _, tail = key.rpartition(".")
-        siblings = [k.rpartition(".")[2] for k in _all_keys() if k.rpartition(".")[0] == head]
-        near = difflib.get_close_matches(tail, siblings, n=1, cutoff=0.6)
+        near = difflib.get_close_matches(tail, [k.rpartition(".")[2] for k in keys if k.rpartition(".")[0] == head],
+                                         n=1, cutoff=0.6)
         match = [f"{head}.{near[0]}" if head else near[0]] if near else []
     return f" (did you mean '{match[0]}'?)" if match else ""
 
 
-def _short_repr(value: Any, limit: int = 60) -> str:
+def _short(value: Any) -> str:
     r = repr(value)
-    return r if len(r) <= limit else r[: limit - 3] + "..."
+    return r if len(r) <= 60 else r[:57] + "..."
 
 
 def _got(value: Any) -> str:
-    return f"got {type(value).__name__} {_short_repr(value)}"
+    return "got None" if value is None else f"got {type(value).__name__} {_short(value)}"
 
 
-# --------------------------------------------------------------------------- YAML
-class _Loader(yaml.SafeLoader):
-    """SafeLoader that also reads YAML 1.2 floats such as ``1e-4`` as floats."""
-
-
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(
-        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-        |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-        |[-+]?\.(?:inf|Inf|INF)
-        |\.(?:nan|NaN|NAN))$""",
-        re.X,
-    ),
-    list("-+0123456789."),
-)
-
-
-def _yaml_load(text: str) -> Any:
-    return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
-
-
-def _yaml_error(exc: yaml.YAMLError) -> str:
-    mark = getattr(exc, "problem_mark", None)
-    problem = getattr(exc, "problem", None) or str(exc)
-    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-    return f"YAML syntax error{where}: {problem}"
-
-
-def _read_yaml_file(path: str) -> dict:
+# --------------------------------------------------------------------------- YAML, base chains, overrides
+def _read_yaml_file(path: str) -> DictConfig:
     try:
         with open(path, encoding="utf-8") as fh:
             text = fh.read()
@@ -381,48 +339,36 @@ def _read_yaml_file(path: str) -> dict:
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{path}: cannot read config file ({type(exc).__name__}: {exc})") from None
     try:
-        data = _yaml_load(text)
+        conf = OmegaConf.load(io.StringIO(text))
     except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: {_yaml_error(exc)}") from None
-    if data is None:
-        return {}
-    if not isinstance(data, dict):
-        raise ConfigError(f"{path}: top level must be a mapping of keys, {_got(data)}")
-    return data
+        mark, problem = getattr(exc, "problem_mark", None), getattr(exc, "problem", None) or str(exc)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise ConfigError(f"{path}: YAML syntax error{where}: {problem}") from None
+    except (OSError, OmegaConfBaseException) as exc:  # a scalar document: "Invalid loaded object type"
+        raise ConfigError(f"{path}: top level must be a mapping of keys ({exc})") from None
+    if not isinstance(conf, DictConfig):
+        raise ConfigError(f"{path}: top level must be a mapping of keys, got a list")
+    return conf
 
 
-def _deep_merge(parent: dict, child: dict) -> dict:
-    """Recursive merge, child wins; a non-mapping value replaces whatever was there."""
-    out = dict(parent)
-    for key, value in child.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = _deep_merge(out[key], value)
-        else:
-            out[key] = value
-    return out
-
-
-def _load_yaml_chain(path: str, _stack: tuple[str, ...] = ()) -> dict:
+def _load_yaml_chain(path: str, _stack: tuple[str, ...] = ()) -> DictConfig:
     real = os.path.realpath(path)
     if real in _stack:
-        chain = " -> ".join(os.path.basename(p) for p in (*_stack, real))
-        raise ConfigError(f"{path}: 'base' cycle ({chain})")
-    data = _read_yaml_file(path)
-    base = data.pop(_BASE_KEY, None)
+        raise ConfigError(f"{path}: 'base' cycle ({' -> '.join(os.path.basename(p) for p in (*_stack, real))})")
+    conf = _read_yaml_file(path)
+    base = conf.pop(_BASE_KEY, None)
     if base is None:
-        return data
+        return conf
     if not isinstance(base, str) or not base:
         raise ConfigError(f"{path}: 'base' must be a file path, {_got(base)}")
     base_path = base if os.path.isabs(base) else os.path.join(os.path.dirname(path), base)
     if not os.path.exists(base_path):
         raise ConfigError(f"{base_path}: config file not found (base of {path})")
-    parent = _load_yaml_chain(base_path, (*_stack, real))
-    return _deep_merge(parent, data)
+    return OmegaConf.merge(_load_yaml_chain(base_path, (*_stack, real)), conf)
 
 
-# --------------------------------------------------------------------------- overrides
-def _parse_override(text: str) -> tuple[str, Any]:
-    key, sep, raw = text.partition("=")
+def _override_key(text: str) -> str:
+    key, sep, _ = text.partition("=")
     key = key.strip()
     if not sep or not key:
         raise ConfigError(f"malformed override {text!r}: expected key.sub=value")
@@ -430,121 +376,115 @@ def _parse_override(text: str) -> tuple[str, Any]:
         raise ConfigError(f"malformed override {text!r}: bad key {key!r}")
     if key == _BASE_KEY:
         raise ConfigError(f"override {text!r}: 'base' is only allowed inside a YAML file")
-    try:
-        value = _yaml_load(raw) if raw.strip() else ""
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"override {key}: cannot parse value {raw!r} ({_yaml_error(exc)})") from None
-    return key, value
+    return key
 
 
-def _nest(key: str, value: Any) -> dict:
-    for part in reversed(key.split(".")):
-        value = {part: value}
-    return value
-
-
-def _apply_overrides(data: dict, overrides: list[str]) -> dict:
+def _apply_overrides(conf: DictConfig, overrides: list[str] | tuple[str, ...]) -> DictConfig:
     for text in overrides:
-        key, value = _parse_override(text)
-        data = _deep_merge(data, _nest(key, value))
-    return data
+        key, raw = _override_key(text), text.partition("=")[2]
+        try:
+            if raw.strip():
+                conf.merge_with_dotlist([f"{key}={raw}"])
+            else:
+                OmegaConf.update(conf, key, "")  # `output_dir=`: the empty string, not null
+        except yaml.YAMLError as exc:
+            problem = " ".join(str(getattr(exc, "problem", None) or exc).split())
+            raise ConfigError(f"override {key}: cannot parse value {raw!r} (YAML syntax error: {problem})") from None
+        except OmegaConfBaseException as exc:
+            raise ConfigError(f"override {key}: {str(exc).splitlines()[0]}") from None
+    return conf
 
 
 # --------------------------------------------------------------------------- building
-def _convert(key: str, value: Any, tp: Any) -> Any:
-    """Check (and lightly coerce) one leaf value against its annotated type."""
-    base, optional = _unwrap_optional(tp)
-    if value is None:
-        if optional:
-            return None
-        raise ConfigError(f"{key}: expected {_type_name(tp)}, got None")
+def _strict(key: str, value: Any, tp: Any) -> Any:
+    """Type-check one leaf as strictly as before OmegaConf: OmegaConf would also take ``1`` for a
+    bool, ``5`` for a str and ``'5'`` for an int; it would not take ``1e6`` for an int."""
+    base, _ = _unwrap_optional(tp)
+    if value is None or (isinstance(value, str) and value.startswith("${")):  # null, or an interpolation
+        return value
     if typing.get_origin(base) is list:
-        (elem,) = typing.get_args(base)
-        if not isinstance(value, (list, tuple)):
+        if not isinstance(value, list):
             raise ConfigError(f"{key}: expected {_type_name(tp)}, {_got(value)}")
-        return [_convert(f"{key}[{i}]", v, elem) for i, v in enumerate(value)]
-    if base is bool:
-        if isinstance(value, bool):
-            return value
-        raise ConfigError(f"{key}: expected bool, {_got(value)}")
-    if base is int:
-        if isinstance(value, int) and not isinstance(value, bool):
-            return value
-        if isinstance(value, float) and math.isfinite(value) and value.is_integer():
-            return int(value)  # e.g. total_frames=1e6
-        raise ConfigError(f"{key}: expected int, {_got(value)}")
-    if base is float:
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
-            value = float(value)
-            if not math.isfinite(value):
-                raise ConfigError(f"{key}: expected a finite float, got {value!r}")
-            return value
-        raise ConfigError(f"{key}: expected float, {_got(value)}")
-    if base is str:
-        if isinstance(value, str):
-            return value
-        raise ConfigError(f"{key}: expected str, {_got(value)}")
-    raise TypeError(f"unsupported config type {tp!r} for {key}")  # programming error
+        return [_strict(f"{key}[{i}]", v, typing.get_args(base)[0]) for i, v in enumerate(value)]
+    if base is int and isinstance(value, float) and math.isfinite(value) and value.is_integer():
+        return int(value)  # e.g. total_frames=1e6
+    if not isinstance(value, (int, float) if base is float else base) or (isinstance(value, bool) and base is not bool):
+        raise ConfigError(f"{key}: expected {base.__name__}, {_got(value)}")
+    if base is float and not math.isfinite(value):
+        raise ConfigError(f"{key}: expected a finite float, got {value!r}")
+    return float(value) if base is float else value
+
+
+def _legacy(data: dict) -> dict:
+    """Keys of configs written by older versions (see the module docstring)."""
+    if "device" in data:
+        device = data.pop("device")
+        if device != "cpu":
+            raise ConfigError(f"device: {device!r} is not supported; the key was removed (everything runs "
+                              "on the CPU), drop it or set it to 'cpu'")
+    if isinstance(data.get("logger"), dict) and data["logger"].get("backend") == "csv":
+        data["logger"]["backend"] = "none"
+    return data
+
+
+def _omegaconf_error(exc: OmegaConfBaseException, data: dict) -> ConfigError:
+    key = str(exc.full_key or exc.key or "config")
+    if isinstance(exc, ConfigKeyError):  # unknown key: name it down to the leaf the user wrote
+        value: Any = data
+        for part in key.split("."):
+            value = value.get(part) if isinstance(value, dict) else None
+        while isinstance(value, dict) and len(value) == 1:
+            sub, value = next(iter(value.items()))
+            key = f"{key}.{sub}"
+        return ConfigError(f"unknown key '{key}'{_suggest(key)}")
+    leaf = re.sub(r"\[\d+\]$", "", key)
+    if isinstance(exc, ValidationError) and leaf in _LEAVES:
+        tp = _LEAVES[leaf][1]
+        if leaf != key:
+            tp = typing.get_args(_unwrap_optional(tp)[0])[0]
+        return ConfigError(f"{key}: expected {_type_name(tp)}, {_got(exc.value)}")
+    return ConfigError(f"{key}: {str(exc).splitlines()[0]}")
+
+
+def _typed(data: Any) -> Config:
+    """A :class:`Config` from a nested dict: types checked, ranges not yet."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"config: expected a mapping of keys, {_got(data)}")
+    data = _legacy(copy.deepcopy(data))
+    for name in _GROUPS:
+        if name in data and data[name] is None:  # an empty group in YAML (`trpo:`)
+            del data[name]
+        elif name in data and not isinstance(data[name], dict):
+            raise ConfigError(f"{name}: expected a mapping of {name}.* keys, {_got(data[name])}")
+    for key, (_, tp) in _LEAVES.items():
+        head, _, tail = key.rpartition(".")
+        group = data.get(head) if head else data
+        if isinstance(group, dict) and tail in group:
+            group[tail] = _strict(key, group[tail], tp)
+    try:
+        schema = OmegaConf.structured(Config)
+        OmegaConf.set_struct(schema, True)
+        return OmegaConf.to_object(OmegaConf.merge(schema, data))
+    except OmegaConfBaseException as exc:
+        raise _omegaconf_error(exc, data) from None
 
 
 def _check_meta(key: str, value: Any, meta: typing.Mapping[str, Any]) -> None:
-    if value is None:
-        return
     if isinstance(value, list):
         for i, v in enumerate(value):
             _check_meta(f"{key}[{i}]", v, meta)
         return
+    if value is None:
+        return
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ConfigError(f"{key}: expected a finite float, got {value!r}")
     choices = meta.get("choices")
     if choices is not None and value not in choices:
-        allowed = ", ".join(repr(c) for c in choices)
-        raise ConfigError(f"{key}: {_short_repr(value)} is not one of {allowed}")
-    checks = {"gt": (lambda v, b: v > b, ">"), "ge": (lambda v, b: v >= b, ">="),
-              "lt": (lambda v, b: v < b, "<"), "le": (lambda v, b: v <= b, "<=")}
-    active = [(op, meta[op]) for op in checks if op in meta]
-    if any(not checks[op][0](value, bound) for op, bound in active):
-        bounds = " and ".join(f"{checks[op][1]} {bound}" for op, bound in active)
-        raise ConfigError(f"{key}: must be {bounds}, got {value!r}")
-
-
-def _build(cls: type, data: Any, prefix: str = "") -> Any:
-    where = prefix.rstrip(".") or "config"
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ConfigError(f"{where}: expected a mapping of {prefix or ''}* keys, {_got(data)}")
-    hints = _hints(cls)
-    names = {f.name: f for f in dataclasses.fields(cls)}
-    for key in data:
-        if not isinstance(key, str) or key not in names:
-            dotted, value = f"{prefix}{key}", data[key]
-            while isinstance(value, dict) and len(value) == 1:  # name the full dotted key
-                sub, value = next(iter(value.items()))
-                dotted = f"{dotted}.{sub}"
-            raise ConfigError(f"unknown key '{dotted}'{_suggest(dotted)}")
-    kwargs = {}
-    for name, f in names.items():
-        if name not in data:
-            continue
-        tp = hints[name]
-        dotted = prefix + name
-        if _is_group(tp):
-            kwargs[name] = _build(tp, data[name], dotted + ".")
-        else:
-            value = _convert(dotted, data[name], tp)
-            _check_meta(dotted, value, f.metadata)
-            kwargs[name] = value
-    return cls(**kwargs)
-
-
-def _check_defaults_meta(obj: Any, prefix: str = "") -> None:
-    """Range/choice checks on every leaf (also those left at their defaults)."""
-    hints = _hints(type(obj))
-    for f in dataclasses.fields(obj):
-        value = getattr(obj, f.name)
-        if _is_group(hints[f.name]):
-            _check_defaults_meta(value, f"{prefix}{f.name}.")
-        else:
-            _check_meta(prefix + f.name, _convert(prefix + f.name, value, hints[f.name]), f.metadata)
+        raise ConfigError(f"{key}: {_short(value)} is not one of {', '.join(map(repr, choices))}")
+    ops = {"gt": (float.__gt__, ">"), "ge": (float.__ge__, ">="), "lt": (float.__lt__, "<"), "le": (float.__le__, "<=")}
+    active = [(op, meta[op]) for op in ops if op in meta]
+    if any(not ops[op][0](float(value), float(bound)) for op, bound in active):
+        raise ConfigError(f"{key}: must be {' and '.join(f'{ops[op][1]} {b}' for op, b in active)}, got {value!r}")
 
 
 # --------------------------------------------------------------------------- cross-field checks
@@ -558,81 +498,53 @@ def split_dmc_name(name: str) -> tuple[str, str]:
     return domain, task
 
 
-def _check_gym_name(name: str) -> None:
-    import gymnasium
+def _near(word: str, options: list[str], cutoff: float = 0.5, fmt: str = "{}") -> str:
+    match = difflib.get_close_matches(word, options, n=1, cutoff=cutoff)
+    return f" (did you mean '{fmt.format(match[0])}'?)" if match else ""
 
-    registry = gymnasium.envs.registry
-    if name in registry:
+
+def _check_env_name(backend: str, name: str) -> None:
+    if not name:
+        raise ConfigError("env.name: must not be empty")
+    if backend == "gym":
+        import gymnasium
+
+        ids = gymnasium.envs.registry
+        if name not in ids:
+            raise ConfigError(f"env.name: unknown gymnasium env id {name!r}{_near(name, list(ids))}")
         return
-    match = difflib.get_close_matches(name, list(registry.keys()), n=1, cutoff=0.5)
-    hint = f" (did you mean '{match[0]}'?)" if match else ""
-    raise ConfigError(f"env.name: unknown gymnasium env id {name!r}{hint}")
-
-
-def _check_dmc_name(name: str) -> None:
     domain, task = split_dmc_name(name)
     from dm_control import suite
 
-    domains = sorted(suite._DOMAINS)
-    if domain not in domains:
-        match = difflib.get_close_matches(domain, domains, n=1, cutoff=0.5)
-        hint = f" (did you mean '{match[0]}'?)" if match else ""
-        raise ConfigError(f"env.name: unknown dm-control domain {domain!r}{hint}")
+    if domain not in suite._DOMAINS:
+        raise ConfigError(f"env.name: unknown dm-control domain {domain!r}{_near(domain, sorted(suite._DOMAINS))}")
     tasks = sorted(t for d, t in suite.ALL_TASKS if d == domain)
     if task not in tasks:
-        match = difflib.get_close_matches(task, tasks, n=1, cutoff=0.4)
-        hint = f" (did you mean '{domain}-{match[0]}'?)" if match else f" (tasks: {', '.join(tasks)})"
+        hint = _near(task, tasks, 0.4, domain + "-{}") or f" (tasks: {', '.join(tasks)})"
         raise ConfigError(f"env.name: unknown dm-control task {task!r} of domain {domain!r}{hint}")
 
 
-def _check_device(device: str) -> None:
-    if not re.fullmatch(r"cpu|cuda(:\d+)?|mps", device):
-        raise ConfigError(f"device: expected 'cpu', 'cuda' or 'cuda:N', got {device!r}")
-    if device.startswith("cuda") or device == "mps":
-        import torch
-
-        if device.startswith("cuda"):
-            if not torch.cuda.is_available():
-                raise ConfigError(f"device: {device!r} requested but CUDA is not available")
-            idx = int(device.split(":")[1]) if ":" in device else 0
-            if idx >= torch.cuda.device_count():
-                raise ConfigError(f"device: {device!r} but only {torch.cuda.device_count()} CUDA devices")
-        elif not torch.backends.mps.is_available():
-            raise ConfigError("device: 'mps' requested but MPS is not available")
-
-
-def _validate(cfg: Config) -> None:
-    _check_defaults_meta(cfg)
-    c = cfg.collector
+def _validate(cfg: Config) -> Config:
+    for key, (f, _) in _LEAVES.items():
+        head, _, tail = key.rpartition(".")
+        _check_meta(key, getattr(getattr(cfg, head) if head else cfg, tail), f.metadata)
+    c, n, k = cfg.collector, cfg.env.num_envs, cfg.env.action_repeat
     if c.frames_per_batch > c.total_frames:
-        raise ConfigError(
-            f"collector.frames_per_batch: {c.frames_per_batch} is larger than "
-            f"collector.total_frames ({c.total_frames})"
-        )
-    n, k = cfg.env.num_envs, cfg.env.action_repeat
+        raise ConfigError(f"collector.frames_per_batch: {c.frames_per_batch} is larger than "
+                          f"collector.total_frames ({c.total_frames})")
     if c.frames_per_batch % (n * k):
         by = f"env.num_envs ({n})" if k == 1 else f"env.num_envs x env.action_repeat ({n} x {k} = {n * k})"
         raise ConfigError(f"collector.frames_per_batch: {c.frames_per_batch} is not divisible by {by}")
-    if not cfg.env.name:
-        raise ConfigError("env.name: must not be empty")
-    if cfg.env.backend == "gym":
-        _check_gym_name(cfg.env.name)
-    else:
-        _check_dmc_name(cfg.env.name)
-    _check_device(cfg.device)
+    _check_env_name(cfg.env.backend, cfg.env.name)
+    if not cfg.output_dir:
+        cfg.output_dir = default_output_dir(cfg)
+    return cfg
 
 
 def default_output_dir(cfg: Config) -> str:
     """The automatic run directory ``runs/{algorithm}_{env.name}_s{seed}`` (not created)."""
     name = re.sub(r"[^A-Za-z0-9_.-]+", "_", cfg.env.name)
     return os.path.join("runs", f"{cfg.algorithm}_{name}_s{cfg.seed}")
-
-
-def _finalise(cfg: Config) -> Config:
-    _validate(cfg)
-    if not cfg.output_dir:
-        cfg.output_dir = default_output_dir(cfg)
-    return cfg
 
 
 # --------------------------------------------------------------------------- public API
@@ -646,23 +558,24 @@ def config_from_dict(data: dict) -> Config:
         >>> config_from_dict({"trpo": {"max_kl": 0.05}}).trpo.max_kl
         0.05
     """
-    return _finalise(_build(Config, data))
+    return _validate(_typed(data))
 
 
 def flatten_keys(d: dict, prefix: str = "") -> dict:
     """A nested config dict as ``{"group.key": value}`` (the dotted form of overrides)."""
     out = {}
     for k, v in d.items():
-        if isinstance(v, dict):
-            out.update(flatten_keys(v, f"{prefix}{k}."))
-        else:
-            out[prefix + k] = v
+        out.update(flatten_keys(v, f"{prefix}{k}.") if isinstance(v, dict) else {prefix + k: v})
     return out
 
 
 def config_to_dict(cfg: Config) -> dict:
     """Plain nested dict of a config (lists copied), the inverse of :func:`config_from_dict`."""
     return dataclasses.asdict(cfg)
+
+
+def _container(conf: DictConfig) -> dict:
+    return OmegaConf.to_container(conf)
 
 
 def load_config(config_path: str | None, overrides: list[str] | tuple[str, ...] = ()) -> Config:
@@ -679,47 +592,36 @@ def load_config(config_path: str | None, overrides: list[str] | tuple[str, ...] 
         >>> load_config(None, ["model.hidden_sizes=[32,32]", "dual.sync_kl=null"]).model.hidden_sizes
         [32, 32]
     """
-    data = _load_yaml_chain(config_path) if config_path is not None else {}
-    data = _apply_overrides(data, list(overrides))
-    return config_from_dict(data)
+    conf = _load_yaml_chain(config_path) if config_path is not None else OmegaConf.create()
+    return config_from_dict(_container(_apply_overrides(conf, overrides)))
 
 
 def save_config(cfg: Config, path: str | os.PathLike) -> None:
     """Write the fully resolved config as YAML (atomically; the parent directory must exist)."""
     path = os.fspath(path)
-    text = yaml.safe_dump(config_to_dict(cfg), sort_keys=False, default_flow_style=None)
-    tmp = f"{path}.tmp"
-    with open(tmp, "w", encoding="utf-8") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
+    with open(f"{path}.tmp", "w", encoding="utf-8") as fh:
+        fh.write(yaml.safe_dump(config_to_dict(cfg), sort_keys=False, default_flow_style=None))
+    os.replace(f"{path}.tmp", path)
 
 
 def help_text() -> str:
     """Every dotted key with its type, default and help, grouped by section."""
-    lines = ["Configuration keys (set in YAML or as key.sub=value overrides):", ""]
-    hints = _hints(Config)
-    top = [f for f in dataclasses.fields(Config) if not _is_group(hints[f.name])]
-    groups = [f for f in dataclasses.fields(Config) if _is_group(hints[f.name])]
-
-    def describe(key: str, f: dataclasses.Field, tp: Any) -> str:
+    lines = ["Configuration keys (set in YAML or as key.sub=value overrides):", "", "[top level]"]
+    group = ""
+    for key, f, tp in _leaves():
+        if "." in key and key.split(".")[0] != group:
+            group = key.split(".")[0]
+            lines += ["", f"[{group}] {_GROUPS[group].default_factory.__doc__}"]
         default = f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
-        text = f"  {key} ({_type_name(tp)}, default {yaml.safe_dump(default, default_flow_style=True).strip().removesuffix('...').strip()}): {f.metadata['help']}"
-        if "choices" in f.metadata:
-            text += f" [choices: {', '.join(f.metadata['choices'])}]"
-        return text
-
-    lines.append("[top level]")
-    lines += [describe(f.name, f, hints[f.name]) for f in top]
-    for g in groups:
-        lines += ["", f"[{g.name}] {g.metadata['help']}"]
-        lines += [describe(k, f, tp) for k, f, tp in _leaves(hints[g.name], g.name + ".")]
+        shown = yaml.safe_dump(default, default_flow_style=True).strip().removesuffix("...").strip()
+        choices = f" [choices: {', '.join(f.metadata['choices'])}]" if "choices" in f.metadata else ""
+        lines.append(f"  {key} ({_type_name(tp)}, default {shown}): {f.metadata['help']}{choices}")
     lines += ["", "A YAML file may contain 'base: other.yaml' (relative path) to inherit from another file."]
     return "\n".join(lines)
 
 
 def _resume_key_allowed(key: str) -> bool:
-    return any(key == k or (k.endswith(".") and (key.startswith(k) or key == k[:-1]))
-               for k in RESUME_OVERRIDABLE)
+    return any(key == k or (k.endswith(".") and (key.startswith(k) or key == k[:-1])) for k in RESUME_OVERRIDABLE)
 
 
 def _first_difference(a: dict, b: dict, prefix: str = "") -> str | None:
@@ -739,21 +641,8 @@ class _HelpAction(argparse.Action):
         super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
 
     def __call__(self, parser, namespace, values, option_string=None):
-        print(parser.format_usage().rstrip())
-        print()
-        print(help_text())
+        print(parser.format_usage().rstrip(), "", help_text(), sep="\n")
         parser.exit(0)
-
-
-def _make_parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=prog, add_help=False,
-                                     description="Train a curiosity_rl agent.")
-    parser.add_argument("-h", "--help", action=_HelpAction, help="show every config key and exit")
-    parser.add_argument("--config", metavar="PATH", default=None, help="YAML config file")
-    parser.add_argument("--resume", metavar="RUN_DIR", default=None,
-                        help="resume the run in RUN_DIR (its config.yaml unless --config is given)")
-    parser.add_argument("overrides", nargs="*", metavar="key.sub=value", help="dotted overrides")
-    return parser
 
 
 def parse_args(argv: list[str] | None = None, prog: str | None = None) -> tuple[Config, str | None]:
@@ -771,40 +660,35 @@ def parse_args(argv: list[str] | None = None, prog: str | None = None) -> tuple[
     Raises:
         ConfigError: invalid configuration (the caller prints ``error: <msg>`` and exits 2).
     """
-    args = _make_parser(prog).parse_args(sys.argv[1:] if argv is None else list(argv))
+    parser = argparse.ArgumentParser(prog=prog, add_help=False, description="Train a curiosity_rl agent.")
+    parser.add_argument("-h", "--help", action=_HelpAction, help="show every config key and exit")
+    parser.add_argument("--config", metavar="PATH", default=None, help="YAML config file")
+    parser.add_argument("--resume", metavar="RUN_DIR", default=None,
+                        help="resume the run in RUN_DIR (its config.yaml unless --config is given)")
+    parser.add_argument("overrides", nargs="*", metavar="key.sub=value", help="dotted overrides")
+    args = parser.parse_args(sys.argv[1:] if argv is None else list(argv))
     if args.resume is None:
         return load_config(args.config, args.overrides), None
 
     run_dir = args.resume
-    for text in args.overrides:
-        key, _ = _parse_override(text)
+    for key in map(_override_key, args.overrides):
         if not _resume_key_allowed(key):
-            raise ConfigError(
-                f"{key}: cannot be overridden on resume (only collector.total_frames, eval.*, logger.*)"
-            )
+            raise ConfigError(f"{key}: cannot be overridden on resume (only collector.total_frames, eval.*, logger.*)")
     if not os.path.isdir(run_dir):
         raise ConfigError(f"{run_dir}: resume directory not found")
     saved_path = os.path.join(run_dir, "config.yaml")
     if not os.path.isfile(saved_path):
         raise ConfigError(f"{saved_path}: config file not found (cannot resume)")
-    saved = _apply_overrides(_load_yaml_chain(saved_path), args.overrides)
-    if args.config is None:
-        data = saved
-    else:
-        data = _apply_overrides(_load_yaml_chain(args.config), args.overrides)
-        given, reference = config_to_dict(_build(Config, data)), config_to_dict(_build(Config, saved))
+    data = saved = _container(_apply_overrides(_load_yaml_chain(saved_path), args.overrides))
+    if args.config is not None:
+        data = _container(_apply_overrides(_load_yaml_chain(args.config), args.overrides))
+        given, reference = config_to_dict(_typed(data)), config_to_dict(_typed(saved))
         for d in (given, reference):
             d["output_dir"] = ""
             for k in RESUME_OVERRIDABLE:
-                if k.endswith("."):
-                    d.pop(k[:-1], None)
-                else:
-                    head, _, tail = k.rpartition(".")
-                    d[head].pop(tail, None)
+                head, _, tail = k.rstrip(".").rpartition(".")
+                (d[head] if head else d).pop(tail, None)
         diff = _first_difference(given, reference)
         if diff is not None:
-            raise ConfigError(
-                f"{diff}: differs between {args.config} and {saved_path} (cannot change on resume)"
-            )
-    data = _deep_merge(data, {"output_dir": run_dir})
-    return config_from_dict(data), run_dir
+            raise ConfigError(f"{diff}: differs between {args.config} and {saved_path} (cannot change on resume)")
+    return config_from_dict({**data, "output_dir": run_dir}), run_dir

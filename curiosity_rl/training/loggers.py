@@ -4,7 +4,7 @@ episode videos rendered with MuJoCo's off-screen renderer.
 ``logger.backend`` picks where each metrics row goes besides ``metrics.csv`` (which is always
 written by :class:`~curiosity_rl.training.metrics.MetricsWriter`):
 
-* ``"csv"``: nowhere else;
+* ``"none"``: nowhere else (``"csv"``, the old name, is read as ``"none"`` by the config);
 * ``"tensorboard"``: :class:`torchrl.record.loggers.TensorboardLogger` in ``RUN_DIR/tensorboard``;
 * ``"wandb"``: :class:`torchrl.record.loggers.WandbLogger` in offline mode, files in
   ``RUN_DIR/wandb`` (``wandb sync`` uploads them later).
