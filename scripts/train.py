@@ -25,6 +25,19 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    from curiosity_rl.extras import missing
+
+    needs = []  # optional packages the config asks for (pyproject.toml extras)
+    if cfg.logger.video_every_frames is not None:
+        needs.append(("logger.video_every_frames", ("imageio", "imageio_ffmpeg"), "experiments"))
+    if cfg.logger.backend == "tensorboard":
+        needs.append(("logger.backend=tensorboard", ("tensorboard",), "experiments"))
+    if cfg.logger.backend == "wandb":
+        needs.append(("logger.backend=wandb", ("wandb",), "wandb"))
+    for what, modules, extra in needs:
+        if (problem := missing(what, *modules, extra=extra)) is not None:
+            print(f"error: {problem}", file=sys.stderr)
+            return 2
 
     from curiosity_rl.training.loop import RunExistsError, train
 

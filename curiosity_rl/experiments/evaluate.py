@@ -141,6 +141,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.episodes < 1:
         print("error: --episodes must be >= 1", file=sys.stderr)
         return 2
+    from curiosity_rl.extras import missing
+
+    if args.video and (problem := missing("evaluate.py --video", "imageio", "imageio_ffmpeg")) is not None:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
     from curiosity_rl.training.checkpoint import CheckpointError
 
     try:

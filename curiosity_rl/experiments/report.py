@@ -600,6 +600,11 @@ def main(argv: list[str] | None = None) -> int:
                    help="success thresholds of sparse-reward tasks, e.g. cartpole-swingup_sparse=600 "
                         "MountainCarContinuous-v0=90: adds success rate and frames to first success")
     args = p.parse_args(argv)
+    from curiosity_rl.extras import missing
+
+    if (problem := missing("scripts/report.py", "rliable", "matplotlib")) is not None:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
     try:
         success = parse_success(args.success)
     except ValueError as exc:

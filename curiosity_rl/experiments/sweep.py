@@ -407,6 +407,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    from curiosity_rl.extras import missing
+
+    if (problem := missing("scripts/sweep.py", "ray")) is not None:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
     from curiosity_rl.training.config import ConfigError
 
     try:
