@@ -493,16 +493,6 @@ def _check_meta(key: str, value: Any, meta: typing.Mapping[str, Any]) -> None:
 
 
 # --------------------------------------------------------------------------- cross-field checks
-def split_dmc_name(name: str) -> tuple[str, str]:
-    """Split a dm-control ``domain-task`` name on its first '-' (``cartpole-swingup_sparse``)."""
-    domain, sep, task = name.partition("-")
-    if not sep or not domain or not task:
-        raise ConfigError(
-            f"env.name: dm-control names are 'domain-task' (e.g. 'walker-walk'), got {name!r}"
-        )
-    return domain, task
-
-
 def _near(word: str, options: list[str], cutoff: float = 0.5, fmt: str = "{}") -> str:
     match = difflib.get_close_matches(word, options, n=1, cutoff=cutoff)
     return f" (did you mean '{fmt.format(match[0])}'?)" if match else ""
@@ -518,6 +508,8 @@ def _check_env_name(backend: str, name: str) -> None:
         if name not in ids:
             raise ConfigError(f"env.name: unknown gymnasium env id {name!r}{_near(name, list(ids))}")
         return
+    from curiosity_rl.envs.dm_control import split_dmc_name  # here: importing envs pulls in torchrl
+
     domain, task = split_dmc_name(name)
     from dm_control import suite
 
