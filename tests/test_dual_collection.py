@@ -73,3 +73,48 @@ def test_adaptive_beta_gap_is_the_clipped_normalised_mean():
         float(torch.tensor([-0.1, 0.1, -0.3]).mean() / torch.tensor([-0.1, 0.1, -0.3]).std()))
     with pytest.raises(ValueError, match="beta"):
         AdaptiveBonusWeight(beta=-1.0)
+
+
+# --------------------------------------------------------------- through the pipeline
+def test_mixed_collection_and_adaptive_beta_in_a_real_run_and_its_resume(tmp_path):
+    from curiosity_rl.training.checkpoint import load_checkpoint
+    from curiosity_rl.training.config import load_config
+    from curiosity_rl.training.loop import train
+    from test_train_pipeline import ROOT, read_metrics
+
+    overrides = ["env.num_envs=4", "collector.frames_per_batch=256", "collector.total_frames=768",
+                 "eval.episodes=1", "eval.every_frames=768", "eval.final_episodes=2", "logger.progress_bar=false",
+                 "value.epochs=1", "dual.target_share=0.25", "dual.adaptive_beta=true", "dual.adaptive_beta_lr=0.5",
+                 "dual.target_value_estimator=traced_gae", "dual.behavior_kl_coef=1.0", "dual.ess_min=0.99",
+                 f"output_dir={tmp_path / 'run'}"]
+    cfg = load_config(str(ROOT / "configs" / "dual_hopper.yaml"), overrides)
+    result = train(cfg)
+    rows = read_metrics(tmp_path / "run")
+    assert [float(r["target_share"]) for r in rows] == [0.25] * 3  # 1 of 4 copies acted with π
+    betas = [float(r["bonus_beta"]) for r in rows]
+    assert betas[0] == pytest.approx(cfg.novelty.beta) and all(0 < b <= cfg.novelty.beta for b in betas)
+    assert all(float(r["target_max_kl"]) <= cfg.trpo.max_kl + 1e-9 for r in rows)
+    assert all(float(r["behavior_divergence"]) >= 0 for r in rows)
+    summary = result.summary
+    assert summary["final_eval_episodes"] == 2 and len(summary["final_sampled_returns"]) == 2
+    ckpt = load_checkpoint(tmp_path / "run" / "checkpoints" / "last.pt")
+    assert "bonus_weight" in ckpt["modules"]
+    # the adaptive weight's state survives a resume: the next batch is weighted with the saved β
+    ckpt["modules"]["bonus_weight"]["alpha"].fill_(1.0)
+    torch.save(ckpt, tmp_path / "run" / "checkpoints" / "last.pt")
+    alpha = 1.0
+    resumed = train(load_config(str(tmp_path / "run" / "config.yaml"), ["collector.total_frames=1024"]), resume=True)
+    rows = read_metrics(tmp_path / "run")
+    assert len(rows) == 4
+    assert float(rows[-1]["bonus_beta"]) == pytest.approx(cfg.novelty.beta / (1 + alpha))
+    assert resumed.agent.collect_policy.num_target == 1
+
+
+def test_target_share_must_be_whole_env_copies():
+    from curiosity_rl.training.config import ConfigError, load_config
+
+    with pytest.raises(ConfigError, match="dual.target_share"):
+        load_config(None, ["algorithm=dual_trpo", "env.num_envs=8", "dual.target_share=0.3"])
+    with pytest.raises(ConfigError, match="dual.target_share"):
+        load_config(None, ["algorithm=dual_trpo", "env.num_envs=1", "dual.target_share=0.5"])
+    assert load_config(None, ["algorithm=dual_trpo", "env.num_envs=8", "dual.target_share=0.25"]).dual.target_share == 0.25

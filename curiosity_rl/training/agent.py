@@ -21,6 +21,7 @@ from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
 from curiosity_rl.modules import make_gaussian_actor, make_value_network
 from curiosity_rl.objectives import DualTRPOLoss, IntrinsicAdvantage, TRPOLoss
+from curiosity_rl.objectives.adaptive_bonus import AdaptiveBonusWeight
 from curiosity_rl.training.novelty_stage import INTRINSIC_REWARD, REWARD, TOTAL_REWARD, NoveltyStage
 from curiosity_rl.training.updates import Agent, DualTRPOAgent, PPOAgent, TRPOAgent, TRPOExpAgent
 
@@ -77,6 +78,13 @@ COLUMNS: dict[str, str] = {
     "expected_improvement": "TRPO: the surrogate gain the linearisation predicted for the full step",
     "target_step_norm": "Dual TRPO: step_norm of π's step",
     "target_expected_improvement": "Dual TRPO: expected_improvement of π's step",
+    "target_max_kl": "Dual TRPO: trust-region radius of π's step (max_kl, or less under dual.ess_min)",
+    "behavior_divergence": "Dual TRPO: mean KL(μ || π) before μ's step, which dual.behavior_kl_coef "
+                           "penalises (empty when the coefficient is 0)",
+    "bonus_beta": "Dual TRPO: the β this batch's bonus was weighted with (dual.adaptive_beta moves it)",
+    "target_share": "Dual TRPO: share of this batch's frames collected by π (dual.target_share)",
+    "train_return_target": "Dual TRPO: train_return of the episodes π collected (empty without "
+                           "dual.target_share)",
 }
 
 TRUST_REGION_COLUMNS = ["kl", "surrogate_improvement", "line_search_steps", "accepted"]
@@ -104,6 +112,7 @@ def metric_columns(algorithm: str) -> list[str]:
         columns += ["step_norm", "expected_improvement"]
     if algorithm == "dual_trpo":
         columns += ["target_step_norm", "target_expected_improvement"]
+        columns += ["target_max_kl", "behavior_divergence", "bonus_beta", "target_share", "train_return_target"]
     return columns
 
 
@@ -210,7 +219,9 @@ def build_agent(cfg, env) -> Agent:
         loss.set_keys(total_reward=rewards.critic, reward=rewards.target_critic)
         loss.make_value_estimator(ValueEstimators.GAE, **gae)
         critics = [*loss.behavior_critic.parameters(), *loss.target_critic.parameters(), *intrinsic_params]
-        return DualTRPOAgent(loss, torch.optim.Adam(critics, lr=value.lr), novelty, intrinsic, **critic_fit)
+        bonus_weight = AdaptiveBonusWeight(cfg.novelty.beta, lr=dual.adaptive_beta_lr) if dual.adaptive_beta else None
+        return DualTRPOAgent(loss, torch.optim.Adam(critics, lr=value.lr), novelty, intrinsic, **critic_fit,
+                             num_target_envs=round(dual.target_share * cfg.env.num_envs), bonus_weight=bonus_weight)
 
     policy, critic = actor(), make_value_network(obs_spec, **net_kwargs)
     loss = TRPOLoss(policy, critic, **trust_region)

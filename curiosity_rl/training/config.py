@@ -222,6 +222,12 @@ class DualConfig:
                                  "(DeRL); 0 = none (the report)", ge=0)
     ess_min: float | None = _f(None, "effective-sample-size guard: below this ESS the target's trust region "
                                "shrinks to max_kl * ESS / ess_min; null = off", gt=0, le=1)
+    target_share: float = _f(0.0, "share of the env copies that act with the target policy pi instead of the "
+                             "exploration policy (an on-policy floor for pi); share x env.num_envs must be a whole "
+                             "number below num_envs; 0 = none (the report)", ge=0, lt=1)
+    adaptive_beta: bool = _f(False, "adapt the bonus weight as beta / (1 + alpha), alpha raised while the target's "
+                             "extrinsic advantages of mu's actions are negative (EIPO-style constraint)")
+    adaptive_beta_lr: float = _f(0.05, "step of alpha per iteration with dual.adaptive_beta", gt=0)
 
 
 @dataclass
@@ -230,6 +236,11 @@ class EvalConfig:
 
     episodes: int = _f(5, "episodes per evaluation (>= 1)", ge=1)
     every_frames: int = _f(50_000, "evaluate every this many collected frames (>= 1)", ge=1)
+    final_episodes: int | None = _f(None, "episodes of the final evaluation (summary.json); null = eval.episodes",
+                                    ge=1)
+    final_sampled: bool = _f(True, "after the final deterministic evaluation, run as many episodes with "
+                             "sampled actions (summary.json final_sampled_*): a brittle mean action shows as "
+                             "a gap between the two")
 
 
 @dataclass
@@ -532,6 +543,10 @@ def _validate(cfg: Config) -> Config:
     if c.frames_per_batch % (n * k):
         by = f"env.num_envs ({n})" if k == 1 else f"env.num_envs x env.action_repeat ({n} x {k} = {n * k})"
         raise ConfigError(f"collector.frames_per_batch: {c.frames_per_batch} is not divisible by {by}")
+    share = cfg.dual.target_share * n
+    if cfg.dual.target_share > 0 and (abs(share - round(share)) > 1e-9 or not 1 <= round(share) < n):
+        raise ConfigError(f"dual.target_share: {cfg.dual.target_share} x env.num_envs ({n}) = {share:g} must be a "
+                          f"whole number of env copies between 1 and {n - 1}")
     _check_env_name(cfg.env.backend, cfg.env.name)
     if not cfg.output_dir:
         cfg.output_dir = default_output_dir(cfg)

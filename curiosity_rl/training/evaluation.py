@@ -1,4 +1,4 @@
-"""Deterministic evaluation on extrinsic reward (the report's evaluation protocol)."""
+"""Evaluation on extrinsic reward: deterministic (the report's protocol) or sampled."""
 from __future__ import annotations
 
 import math
@@ -15,8 +15,10 @@ EVAL_SEED_OFFSET = 1_000_003
 
 
 @torch.no_grad()
-def evaluate(policy, env: EnvBase, episodes: int, max_steps: int = 100_000) -> dict:
-    """Run ``episodes`` full episodes with the policy's mean action.
+def evaluate(policy, env: EnvBase, episodes: int, max_steps: int = 100_000, *, deterministic: bool = True) -> dict:
+    """Run ``episodes`` full episodes with the policy's mean action (``deterministic``) or
+    with actions sampled from it, as in training. The two tell apart a policy whose mean
+    action fails while its samples succeed (a brittle mean) from one that has lost the task.
 
     The returns are sums of ``("next", "reward")``, the env's extrinsic reward (a novelty
     bonus is never part of an evaluation env). ``env`` should be a single, separate env
@@ -26,7 +28,7 @@ def evaluate(policy, env: EnvBase, episodes: int, max_steps: int = 100_000) -> d
         ``{"returns": [...], "mean": float, "std": float, "lengths": [...]}``.
     """
     returns, lengths = [], []
-    with set_exploration_type(ExplorationType.DETERMINISTIC):
+    with set_exploration_type(ExplorationType.DETERMINISTIC if deterministic else ExplorationType.RANDOM):
         for _ in range(episodes):
             rollout = env.rollout(max_steps=max_steps, policy=policy, break_when_any_done=True)
             returns.append(float(rollout["next", "reward"].sum()))

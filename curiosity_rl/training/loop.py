@@ -5,8 +5,9 @@ Run directory (``cfg.output_dir``):
 * ``config.yaml``          the fully resolved config;
 * ``metrics.csv``          one row per iteration (:func:`curiosity_rl.training.agent.metric_columns`);
 * ``checkpoints/last.pt``  written atomically every ``checkpoint.every_iterations`` and at the end;
-* ``summary.json``         at the end: algorithm, env, seed, frames, wall time, fps, final
-  deterministic evaluation on extrinsic reward;
+* ``summary.json``         at the end: algorithm, env, seed, frames, wall time, fps, the final
+  evaluation on extrinsic reward (deterministic, ``eval.final_episodes`` episodes; and with
+  sampled actions, ``eval.final_sampled``);
 * ``videos/``, ``tensorboard/``, ``wandb/``  with ``logger.video_every_frames`` / ``logger.backend``
   (:mod:`curiosity_rl.training.loggers`).
 """
@@ -125,11 +126,13 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
                              obs_norm_state_dict=None if obs_norm is None else obs_norm.state_dict())
     run_logger = RunLogger(cfg, run_dir, frames=frames)  # TensorBoard / W&B, videos (logger.*)
 
-    def run_evaluation() -> dict:
+    final_episodes = cfg.eval.final_episodes or cfg.eval.episodes
+
+    def run_evaluation(episodes: int = cfg.eval.episodes, deterministic: bool = True) -> dict:
         eval_norm = get_obs_norm(eval_env)
         if eval_norm is not None:
             eval_norm.load_state_dict(obs_norm.state_dict())  # frozen copy of the training statistics
-        return evaluate(agent.policy, eval_env, cfg.eval.episodes)
+        return evaluate(agent.policy, eval_env, episodes, deterministic=deterministic)
 
     def write_checkpoint() -> None:
         save_checkpoint(run_dir / CHECKPOINT, {
@@ -166,7 +169,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
             row["train_return"], row["train_episodes"] = _finished_episode_return(batch)
             # ---- evaluate (deterministic target policy, extrinsic reward)
             if frames >= next_eval or iteration == total_iterations:
-                last_eval = run_evaluation()
+                last_eval = run_evaluation(final_episodes if iteration == total_iterations else cfg.eval.episodes)
                 row["eval_return"], row["eval_return_std"] = last_eval["mean"], last_eval["std"]
                 while next_eval <= frames:
                     next_eval += cfg.eval.every_frames
@@ -182,7 +185,8 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
         collector.shutdown()
     progress.close()
     if last_eval is None:  # resumed a finished run without its evaluation: evaluate now
-        last_eval = run_evaluation()
+        last_eval = run_evaluation(final_episodes)
+    sampled = run_evaluation(len(last_eval["returns"]), deterministic=False) if cfg.eval.final_sampled else None
 
     summary = {
         "algorithm": cfg.algorithm,
@@ -201,6 +205,12 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
         "final_eval_episodes": len(last_eval["returns"]),
         "final_eval_returns": last_eval["returns"],
         "final_eval_lengths": last_eval["lengths"],
+        **({} if sampled is None else {
+            "final_sampled_return_mean": sampled["mean"],
+            "final_sampled_return_std": sampled["std"],
+            "final_sampled_returns": sampled["returns"],
+            "final_sampled_lengths": sampled["lengths"],
+        }),
         "curiosity_rl_version": curiosity_rl.__version__,
     }
     atomic_write_text(run_dir / "summary.json", json.dumps(summary, indent=2) + "\n")

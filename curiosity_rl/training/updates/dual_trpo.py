@@ -1,10 +1,14 @@
-"""Dual TRPO (report Algorithm 4): the novelty stage, both policy steps, both critics, sync."""
+"""Dual TRPO (report Algorithm 4): the novelty stage, both policy steps, both critics, sync;
+and the options of issue 16 that act at the level of an iteration: mixed collection
+(``dual.target_share``) and the adaptive bonus weight (``dual.adaptive_beta``)."""
 from __future__ import annotations
 
 import torch
 from tensordict import TensorDictBase
 
+from curiosity_rl.modules import MixedCollectionPolicy
 from curiosity_rl.objectives import DualTRPOLoss, IntrinsicAdvantage
+from curiosity_rl.objectives.adaptive_bonus import AdaptiveBonusWeight
 from curiosity_rl.training.novelty_stage import NoveltyStage
 from curiosity_rl.training.updates.base import (
     Agent,
@@ -23,15 +27,40 @@ class DualTRPOAgent(Agent):
     :func:`~curiosity_rl.training.agent.reward_keys` assigns it; the target policy π
     (``loss.target_actor``, the evaluated one) learns off-policy on the extrinsic reward.
     ``critic_optimizer`` fits both critics (and V_int, with ``intrinsic``, which serves μ
-    only). The sync schedule counts iterations in ``loss``'s own buffer."""
+    only). The sync schedule counts iterations in ``loss``'s own buffer.
+
+    With ``target_share`` > 0 the collector runs a :class:`MixedCollectionPolicy` (π acts on
+    that share of the env copies). With ``bonus_weight`` the β of the next batch's bonus is
+    :class:`AdaptiveBonusWeight`'s, updated from the target's extrinsic advantages of μ's own
+    steps."""
 
     algorithm = "dual_trpo"
 
     def __init__(self, loss: DualTRPOLoss, critic_optimizer: torch.optim.Optimizer, novelty: NoveltyStage,
-                 intrinsic: IntrinsicAdvantage | None = None, *, critic_epochs: int, critic_minibatch_size: int):
-        super().__init__(loss.target_actor, loss.behavior_actor, loss, {"critic": critic_optimizer}, novelty,
-                         intrinsic)
+                 intrinsic: IntrinsicAdvantage | None = None, *, critic_epochs: int, critic_minibatch_size: int,
+                 num_target_envs: int = 0, bonus_weight: AdaptiveBonusWeight | None = None):
+        collect = (loss.behavior_actor if num_target_envs == 0
+                   else MixedCollectionPolicy(loss.behavior_actor, loss.target_actor, num_target_envs))
+        super().__init__(loss.target_actor, collect, loss, {"critic": critic_optimizer}, novelty, intrinsic)
         self.critic_epochs, self.critic_minibatch_size = critic_epochs, critic_minibatch_size
+        self.bonus_weight = bonus_weight
+
+    def modules(self) -> dict:
+        out = super().modules()
+        if self.bonus_weight is not None:
+            out["bonus_weight"] = self.bonus_weight
+        return out
+
+    def load_state_dict(self, state: dict) -> None:
+        super().load_state_dict(state)
+        if self.bonus_weight is not None:  # a resumed run goes on with the β it had reached
+            self._set_beta(self.bonus_weight.value)
+
+    def _set_beta(self, beta: float) -> None:
+        """The bonus weight of the next batch: r + β·r_int, or Â_ext + β·Â_int with V_int."""
+        self.novelty.transform.beta = beta
+        if self.intrinsic is not None:
+            self.intrinsic.beta = beta
 
     def update(self, batch: TensorDictBase, iteration: int) -> dict:
         loss, keys, intrinsic = self.loss, self.loss.tensor_keys, self.intrinsic
@@ -45,6 +74,12 @@ class DualTRPOAgent(Agent):
                 intrinsic(batch)  # μ only: Â ← Â_ext + β·Â_int
         explained = batch_explained_variance(batch, keys.value, keys.value_target)
         explained_target = batch_explained_variance(batch, keys.target_value, keys.target_value_target)
+        by_target = batch.get(MixedCollectionPolicy.flag_key, None)
+        behavior_rows = None if by_target is None else ~by_target.squeeze(-1)
+        divergence = float("nan")
+        if loss.behavior_kl_coef > 0:
+            with torch.no_grad():
+                divergence = float(loss.behavior_divergence(batch))
         info = loss.trust_region_step(batch)  # lines 11-12 and 15-16: both policy steps
         critic_keys = [*loss.behavior_critic.in_keys, *loss.target_critic.in_keys, keys.value_target,
                        keys.target_value_target]
@@ -60,6 +95,10 @@ class DualTRPOAgent(Agent):
         value_loss = critic_value_loss(behavior.loss_critic, batch)
         target_value_loss = critic_value_loss(target.loss_critic, batch)
         sync = loss.synchronize(batch)  # line 17
+        beta = self.novelty.transform.beta  # the β this batch was trained with
+        if self.bonus_weight is not None:  # EIPO-style: the next batch's β
+            advantage = batch.get(keys.target_advantage)
+            self._set_beta(self.bonus_weight.update(advantage if behavior_rows is None else advantage[behavior_rows]))
         row.update(step_columns(info, prefix="behavior_"))
         row.update(step_columns(info, prefix="target_", column_prefix="target_"))
         row.update(
@@ -74,5 +113,20 @@ class DualTRPOAgent(Agent):
             target_value_loss=target_value_loss,
             target_explained_variance=explained_target,
             policy_std=policy_std(self.policy),
+            target_max_kl=float(info["target_max_kl"]),
+            behavior_divergence=divergence,
+            bonus_beta=beta,
+            target_share=0.0 if behavior_rows is None else float(1 - behavior_rows.float().mean()),
+            **self._returns_by_policy(batch, behavior_rows),
         )
         return row
+
+    @staticmethod
+    def _returns_by_policy(batch: TensorDictBase, behavior_rows: torch.Tensor | None) -> dict:
+        """Mean extrinsic return of the episodes that ended in this batch, by acting policy."""
+        if behavior_rows is None:
+            return {"train_return_target": float("nan")}
+        done = batch.get(("next", "done")).squeeze(-1)
+        returns = batch.get(("next", "episode_reward")).squeeze(-1)
+        target_done = done & ~behavior_rows
+        return {"train_return_target": float(returns[target_done].mean()) if target_done.any() else float("nan")}
