@@ -1,0 +1,6 @@
+# Issue 16 screen: configs/dual_hopper.yaml with the adaptive bonus weight. Its signal (the target's
+# extrinsic advantages of mu's actions) needs a critic of pi's values, hence traced GAE with it.
+base: ../dual_hopper.yaml
+dual:
+  adaptive_beta: true
+  target_value_estimator: traced_gae
