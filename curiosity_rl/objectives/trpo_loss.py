@@ -24,6 +24,14 @@ from curiosity_rl.objectives.trust_region import importance_weighted_surrogate, 
 __all__ = ["TRPOLoss"]
 
 
+def _required(tensordict: TensorDictBase, key: NestedKey, what: str, how: str) -> torch.Tensor:
+    """``tensordict[key]``, or a KeyError that names the key and the step that writes it."""
+    value = tensordict.get(key, None)
+    if value is None:
+        raise KeyError(f"TRPOLoss: no {what} under {key!r}. {how}")
+    return value
+
+
 class TRPOLoss(LossModule):
     """Trust Region Policy Optimization loss (report eq. 4.6, Algorithm 1).
 
@@ -232,14 +240,8 @@ class TRPOLoss(LossModule):
         return self.actor_network.get_dist(inputs)
 
     def _advantage(self, tensordict: TensorDictBase) -> torch.Tensor:
-        key = self.tensor_keys.advantage
-        advantage = tensordict.get(key, None)
-        if advantage is None:
-            raise KeyError(
-                f"TRPOLoss: no advantage under {key!r}. Run loss.value_estimator(batch) first "
-                "(or set_keys(advantage=...) to the key your estimator writes)."
-            )
-        advantage = advantage.detach()
+        advantage = _required(tensordict, self.tensor_keys.advantage, "advantage", "Run loss.value_estimator(batch) "
+                              "first (or set_keys(advantage=...) to the key your estimator writes).").detach()
         if advantage.shape[-1:] == (1,) and advantage.dim() > tensordict.batch_dims:
             advantage = advantage.squeeze(-1)
         if self.normalize_advantage and advantage.numel() > 1:
@@ -248,15 +250,11 @@ class TRPOLoss(LossModule):
 
     def _sample_log_prob(self, tensordict: TensorDictBase) -> torch.Tensor:
         """log q(a|s) of the collecting policy, detached; a clear error when it is missing."""
-        key = self.tensor_keys.sample_log_prob
-        log_prob = tensordict.get(key, None)
-        if log_prob is None:
-            raise KeyError(
-                f"TRPOLoss: no sample log-probability under {key!r}. It is written by the actor "
-                "when it collects (a ProbabilisticActor with return_log_prob=True, e.g. "
-                "make_gaussian_actor), or set_keys(sample_log_prob=...) to the key your actor writes."
-            )
-        return log_prob.detach()
+        return _required(
+            tensordict, self.tensor_keys.sample_log_prob, "sample log-probability",
+            "It is written by the actor when it collects (a ProbabilisticActor with return_log_prob=True, "
+            "e.g. make_gaussian_actor), or set_keys(sample_log_prob=...) to the key your actor writes.",
+        ).detach()
 
     def _log_prob(self, dist, tensordict: TensorDictBase) -> torch.Tensor:
         # detached: an action sampled with rsample outside no_grad would otherwise carry
@@ -343,12 +341,8 @@ class TRPOLoss(LossModule):
 
     # -------------------------------------------------------------- forward
     def _value_and_target(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor]:
-        target = tensordict.get(self.tensor_keys.value_target, None)
-        if target is None:
-            raise KeyError(
-                f"TRPOLoss: no value target under {self.tensor_keys.value_target!r}. "
-                "Run loss.value_estimator(batch) first."
-            )
+        target = _required(tensordict, self.tensor_keys.value_target, "value target",
+                           "Run loss.value_estimator(batch) first.")
         inputs = tensordict.select(*self.critic_network.in_keys, strict=False)
         return self.critic_network(inputs).get(self.tensor_keys.value), target.detach()
 
