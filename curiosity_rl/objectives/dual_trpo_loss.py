@@ -21,42 +21,14 @@ import torch
 from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import ProbabilisticTensorDictSequential, TensorDictModule
 from tensordict.utils import NestedKey
-from torch import nn
 from torch.distributions import kl_divergence
 from torchrl.objectives import LossModule
 from torchrl.objectives.utils import ValueEstimators
-from torchrl.objectives.value.functional import vtrace_advantage_estimate
 
-from curiosity_rl.objectives.off_policy_advantage import truncated_trace_gae
+from curiosity_rl.objectives.dual_value_estimator import DualValueEstimator
 from curiosity_rl.objectives.trpo_loss import TRPOLoss
 
 __all__ = ["DualTRPOLoss"]
-
-
-class _DualValueEstimator(nn.Module):
-    """Runs the behaviour's and the target's estimators on one batch; then, by
-    ``target_value_estimator``, replaces the target critic's regression targets by V-trace
-    targets (Espeholt et al. 2018), or the target's advantages *and* critic targets by
-    truncated-trace GAE (:func:`truncated_trace_gae`)."""
-
-    def __init__(self, loss: "DualTRPOLoss", behavior: nn.Module, target: nn.Module, gamma: float, lmbda: float):
-        super().__init__()
-        self.behavior = behavior
-        self.target = target
-        self.gamma = gamma
-        self.lmbda = lmbda
-        self._loss = [loss]  # a list, so the loss is not registered as a submodule (cycle)
-
-    @torch.no_grad()
-    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        self.behavior(tensordict)
-        self.target(tensordict)
-        mode = self._loss[0].target_value_estimator
-        if mode == "vtrace":
-            self._loss[0]._write_vtrace_targets(tensordict, self.gamma)
-        elif mode == "traced_gae":
-            self._loss[0]._write_traced_gae(tensordict, self.gamma, self.lmbda)
-        return tensordict
 
 
 class DualTRPOLoss(LossModule):
@@ -292,61 +264,9 @@ class DualTRPOLoss(LossModule):
         estimator = self.target_loss.value_estimator
         gamma = float(hyperparams.get("gamma", getattr(estimator, "gamma", 0.99)))
         lmbda = float(hyperparams.get("lmbda", getattr(estimator, "lmbda", 1.0)))
-        self._value_estimator = _DualValueEstimator(
-            self, self.behavior_loss.value_estimator, estimator, gamma, lmbda
-        )
+        self._value_estimator = DualValueEstimator(self, gamma, lmbda)
         self.value_type = value_type
         return self
-
-    def _write_vtrace_targets(self, tensordict: TensorDictBase, gamma: float) -> None:
-        """V-trace targets v_s for the target critic (Espeholt et al. 2018, eq. 1).
-
-        TorchRL's functional ``vtrace_advantage_estimate`` is given log π_θ̃ of the
-        *stored* actions (the ``VTrace`` module of torchrl 0.15 evaluates log π on a
-        fresh sample of π instead, so we compute the log-probabilities here).
-        """
-        keys = self.tensor_keys
-        log_ratio, value, next_value = self._target_values(tensordict)
-        reward = tensordict.get(("next", keys.reward))
-        _, value_target = vtrace_advantage_estimate(
-            gamma,
-            log_ratio,
-            torch.zeros_like(log_ratio),
-            value,
-            next_value,
-            reward,
-            tensordict.get(("next", keys.done)),
-            tensordict.get(("next", keys.terminated)),
-            rho_thresh=self.vtrace_rho_thresh,
-            c_thresh=self.vtrace_c_thresh,
-            time_dim=tensordict.ndim - 1,
-        )
-        tensordict.set(keys.target_value_target, value_target)
-
-    def _target_values(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """log π_θ̃(a|s) - log μ(a|s) of the stored actions, V'(s) and V'(s')."""
-        keys = self.tensor_keys
-        log_pi = self.target_loss._log_prob(self.target_loss.get_dist(tensordict), tensordict)
-        log_ratio = (log_pi - tensordict.get(keys.sample_log_prob)).unsqueeze(-1)
-        critic = self.target_critic
-        value = critic(tensordict.select(*critic.in_keys, strict=False)).get(keys.target_value)
-        next_td = tensordict.get("next")
-        next_value = critic(next_td.select(*critic.in_keys, strict=False)).get(keys.target_value)
-        return log_ratio, value, next_value
-
-    def _write_traced_gae(self, tensordict: TensorDictBase, gamma: float, lmbda: float) -> None:
-        """The target's advantages and critic targets by truncated-trace GAE (GePPO)."""
-        keys = self.tensor_keys
-        log_ratio, value, next_value = self._target_values(tensordict)
-        advantage, value_target = truncated_trace_gae(
-            gamma, lmbda, value, next_value,
-            tensordict.get(("next", keys.reward)),
-            tensordict.get(("next", keys.done)),
-            tensordict.get(("next", keys.terminated)),
-            log_ratio,
-        )
-        tensordict.set(keys.target_advantage, advantage)
-        tensordict.set(keys.target_value_target, value_target)
 
     # ------------------------------------------------------------ the updates
     @torch.no_grad()
