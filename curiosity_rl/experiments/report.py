@@ -1,5 +1,9 @@
 """Result tables and learning curves from a directory of run directories.
 
+(One module of ~600 lines: loading, grouping, statistics, plots and the markdown/CSV writer
+all serve the one ``build_report`` and share its ``Run``/``Group`` records; split it by those
+layers if a second consumer of any of them appears.)
+
     python scripts/report.py runs/sweep1            # -> runs/sweep1/report.md, report.csv, *.png
 
 Every run directory under the root (any folder holding a ``config.yaml``) is read:

@@ -1,5 +1,8 @@
 """Multi-seed sweeps: the cross product of a grid of dotted overrides and seeds, on Ray.
 
+(Slightly over 400 lines: the grid parser, the Ray task, and the skip/resume/failure report
+form one command-line job and are read together.)
+
     python scripts/sweep.py --config configs/dual_walker.yaml --seeds 5 \\
         --grid algorithm=trpo,trpo_exp,dual_trpo env.name=Hopper-v5,Walker2d-v5 --out runs/sweep1
 
