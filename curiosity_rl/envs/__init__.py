@@ -7,7 +7,10 @@ single float32 vector under ``"observation"``, optionally normalised by
 :class:`~torchrl.envs.RewardSum`). The transform stack is::
 
     [dm-control only: Unsqueeze/Flatten of non-1-D entries, CatTensors(sorted keys)]
-    DoubleToFloat -> ClipActionToSpec -> [RunningObservationNorm] -> StepCounter -> RewardSum
+    DoubleToFloat -> ClipActionToSpec -> [RunningObservationNorm] -> NonFiniteGuard -> StepCounter -> RewardSum
+
+:class:`~curiosity_rl.transforms.NonFiniteGuard` replaces NaN / inf in the observation and
+the reward by 0 and flags them (``"observation_nonfinite"``, ``"reward_nonfinite"``).
 
 Batched envs (``num_envs > 1``) carry the transforms on the *outer* env, so the
 normaliser's statistics are shared by all copies. How the copies are stepped is chosen by

@@ -26,6 +26,7 @@ from curiosity_rl.envs.base_env import gymnasium_copy, make_base_env
 from curiosity_rl.envs.dm_control import dmc_flatten_transforms
 from curiosity_rl.envs.vectorize import resolve_vectorization, sync_vector
 from curiosity_rl.transforms.action_clip import ClipActionToSpec
+from curiosity_rl.transforms.nonfinite import NonFiniteGuard
 from curiosity_rl.transforms.observation_norm import RunningObservationNorm
 
 __all__ = ["OBS_KEY", "make_env", "make_eval_env", "get_obs_norm", "env_spec_dims"]
@@ -112,6 +113,9 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True) -> TransformedEnv:
         obs_spec = env.observation_spec[OBS_KEY]
         shape = obs_spec.shape[len(env.batch_size):]
         env.append_transform(RunningObservationNorm(shape))
+    # NaN / inf observations and rewards become 0 (and are flagged) before the policy, the
+    # step counter and the episode return see them (curiosity_rl.training.nonfinite)
+    env.append_transform(NonFiniteGuard([OBS_KEY, "reward"]))
     # max_episode_steps counts simulator steps: ceil(T / k) policy steps (gymnasium's own
     # TimeLimit, inside the repeat, ends the same step; the dm-control path relies on this one)
     env.append_transform(StepCounter(max_steps=None if max_steps is None else -(-int(max_steps) // action_repeat)))

@@ -31,7 +31,9 @@ class NoveltyLoss(LossModule):
 
     The batch may have any batch shape (``[T]``, ``[envs, T]``, a flat replay-buffer
     sample, ...): every element is one sample. Padded positions flagged by the masks
-    TorchRL writes (``("collector", "mask")``, see :attr:`loss_mask_key`) are left out.
+    TorchRL writes (``("collector", "mask")``, see :attr:`loss_mask_key`) are left out, and
+    so are samples whose observation has a NaN or an infinity (the loss and the statistics
+    are those of the finite samples alone).
 
     Args:
         novelty_model: an ``nn.Module`` mapping observations ``[..., obs_dim]`` to a
@@ -171,6 +173,9 @@ class NoveltyLoss(LossModule):
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         obs = self._get_obs(tensordict)
+        finite = torch.isfinite(obs).all(-1)
+        if not bool(finite.all()):  # leave the non-finite samples out (a flat batch of the rest)
+            tensordict, obs = tensordict[finite], obs[finite]
         if self.update_obs_stats_in_forward:
             self.novelty_model.update_obs_stats(obs)
         # One pass over the whole batch: the subset gives the loss, the full batch the

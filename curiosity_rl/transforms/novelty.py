@@ -19,6 +19,7 @@ from torchrl.data import Composite, Unbounded
 from torchrl.envs.transforms import Transform
 
 from curiosity_rl.modules.running_stats import RunningMeanStd
+from curiosity_rl.transforms.nonfinite import nonfinite_flag_key
 
 __all__ = ["NoveltyRewardTransform"]
 
@@ -88,6 +89,13 @@ class NoveltyRewardTransform(Transform):
       as it does for consecutive collector batches; call :meth:`reset_return_filter`
       to start from 0. Do not use both modes on the same stream: each would update
       the statistics.
+
+    **Non-finite observations.** A transition whose next observation has a NaN or an
+    infinity, or is flagged by :class:`~curiosity_rl.transforms.NonFiniteGuard` (its
+    ``"observation_nonfinite"`` flag under ``"next"``, when present), gets an intrinsic
+    reward of exactly 0, is left out of the reward / return statistics, and does not advance
+    its env's return filter; the other transitions get exactly the numbers they would get
+    without it.
 
     The model runs under ``torch.no_grad()``. Its own observation statistics are
     *not* updated here: that is part of the training step
@@ -224,12 +232,25 @@ class NoveltyRewardTransform(Transform):
             )
         return novelty
 
-    def _normalize(self, novelty: torch.Tensor, done: torch.Tensor | None) -> torch.Tensor:
+    def _valid(self, next_tensordict: TensorDictBase, obs: torch.Tensor, shape: torch.Size) -> torch.Tensor | None:
+        """``[*envs, T]`` mask of the transitions with a usable next observation, or
+        ``None`` when all are (the clean path, unchanged)."""
+        valid = torch.isfinite(obs).all(-1).reshape(shape)
+        flag = next_tensordict.get(nonfinite_flag_key(self.in_keys[0]), None)
+        if flag is not None:
+            valid = valid & ~flag.reshape(shape).bool()
+        return None if bool(valid.all()) else valid
+
+    def _normalize(self, novelty: torch.Tensor, done: torch.Tensor | None,
+                   valid: torch.Tensor | None = None) -> torch.Tensor:
         """Normalises ``novelty`` of shape ``[*envs, T]``; ``done`` has the same shape.
 
         Statistics and return filter are advanced one time step at a time (all envs of
-        a step at once), so a batch gives the same numbers as ``T`` env steps.
+        a step at once), so a batch gives the same numbers as ``T`` env steps. Where
+        ``valid`` (same shape) is ``False`` the output is 0 and nothing is updated.
         """
+        if valid is not None:
+            return self._normalize_valid(novelty, done, valid)
         if self.normalization == "none":
             return novelty
         stats = self.reward_stats if self.normalization == "reward_std" else self.return_stats
@@ -262,6 +283,35 @@ class NoveltyRewardTransform(Transform):
                     running = torch.where(reset[..., t], torch.zeros_like(running), running)
             self.running_return = running
         return novelty / stds.to(novelty.dtype)
+
+    def _normalize_valid(self, novelty: torch.Tensor, done: torch.Tensor | None,
+                         valid: torch.Tensor) -> torch.Tensor:
+        """:meth:`_normalize` with the invalid transitions left out of everything."""
+        zero = torch.zeros((), dtype=novelty.dtype, device=novelty.device)
+        novelty = torch.where(valid, novelty, zero)
+        if self.normalization == "none":
+            return novelty
+        stats = self.reward_stats if self.normalization == "reward_std" else self.return_stats
+        if not self.training:
+            return torch.where(valid, novelty / stats.std.to(novelty.dtype), zero)
+        num_steps = novelty.shape[-1]
+        stds = torch.empty(num_steps, dtype=stats.mean.dtype, device=novelty.device)
+        if self.normalization == "reward_std":
+            for t in range(num_steps):
+                stats.update(novelty[..., t][valid[..., t]])
+                stds[t] = stats.std
+        else:
+            running = self._return_state(novelty.shape[:-1], novelty)
+            reset = done if self.episodic_return_filter else None
+            for t in range(num_steps):
+                ok = valid[..., t]
+                running = torch.where(ok, self.gamma * running + novelty[..., t], running)
+                stats.update(running[ok])
+                stds[t] = stats.std
+                if reset is not None:
+                    running = torch.where(reset[..., t], torch.zeros_like(running), running)
+            self.running_return = running
+        return torch.where(valid, novelty / stds.to(novelty.dtype), zero)
 
     def _return_state(self, env_shape: torch.Size, like: torch.Tensor) -> torch.Tensor:
         running = self.running_return
@@ -313,9 +363,11 @@ class NoveltyRewardTransform(Transform):
     def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
         # One env step: the novelty's trailing singleton dim serves as a time dim of
         # length 1, so that the step goes through exactly the code of a batch.
-        novelty = self._novelty(self._get_obs(next_tensordict))
+        obs = self._get_obs(next_tensordict)
+        novelty = self._novelty(obs)
         done = self._get_done(next_tensordict, novelty.shape)
-        self._write(next_tensordict, self._normalize(novelty, done))
+        valid = self._valid(next_tensordict, obs, novelty.shape)
+        self._write(next_tensordict, self._normalize(novelty, done, valid))
         return next_tensordict
 
     def _step(
@@ -373,9 +425,11 @@ class NoveltyRewardTransform(Transform):
         next_tensordict = tensordict.get("next", None)
         if next_tensordict is None:
             raise KeyError(f"{type(self).__name__}: the batch has no 'next' entry.")
-        novelty = self._novelty(self._get_obs(next_tensordict)).squeeze(-1)
+        obs = self._get_obs(next_tensordict)
+        novelty = self._novelty(obs).squeeze(-1)
         done = self._get_done(next_tensordict, novelty.shape)
-        intrinsic = self._normalize(novelty, done).unsqueeze(-1)
+        valid = self._valid(next_tensordict, obs, novelty.shape)
+        intrinsic = self._normalize(novelty, done, valid).unsqueeze(-1)
         self._write(next_tensordict, intrinsic)
         tensordict.set("next", next_tensordict)
         return tensordict

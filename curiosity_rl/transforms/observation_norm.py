@@ -28,6 +28,12 @@ class RunningObservationNorm(Transform):
     TorchRL's :class:`~torchrl.envs.VecNorm`, whose reset hook ignores the ``"_reset"``
     mask and counts the copies that were not reset once more).
 
+    Non-finite observations (NaN, ±inf) never enter the statistics (see
+    :class:`~curiosity_rl.modules.running_stats.RunningMeanStd`, whose ``num_dropped``
+    counts them), and their non-finite entries stay non-finite in the output (not clipped to
+    ``±clip``), so that :class:`~curiosity_rl.transforms.NonFiniteGuard` after it still
+    sees and flags them.
+
     Calling the transform on a tensordict (``norm(td)``, e.g. on replay-buffer samples)
     normalises ``in_keys`` with the current statistics and never updates them.
 
@@ -66,6 +72,9 @@ class RunningObservationNorm(Transform):
     def _apply_transform(self, obs: torch.Tensor) -> torch.Tensor:
         stats = self.stats
         out = obs.sub(stats.mean).div_(stats.var.clamp_min(1e-8).sqrt_()).clamp_(-self.clip, self.clip)
+        finite = torch.isfinite(obs)
+        if not bool(finite.all()):  # keep NaN / inf visible to the guard downstream
+            out = torch.where(finite, out, obs.to(out.dtype))
         return out if out.dtype == obs.dtype else out.to(obs.dtype)
 
     # -- env hooks: update (if training), then normalise ---------------------------
