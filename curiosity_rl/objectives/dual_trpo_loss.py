@@ -49,6 +49,7 @@ class _DualValueEstimator(nn.Module):
 
     @torch.no_grad()
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        self._loss[0]._require(tensordict, "value_estimator")
         self.behavior(tensordict)
         self.target(tensordict)
         mode = self._loss[0].target_value_estimator
@@ -349,9 +350,34 @@ class DualTRPOLoss(LossModule):
         tensordict.set(keys.target_value_target, value_target)
 
     # ------------------------------------------------------------ the updates
+    def _require(self, tensordict: TensorDictBase, step: str) -> None:
+        """A KeyError naming the first missing key ``step`` needs and what writes it."""
+        keys = self.tensor_keys
+        novelty = ("written by the novelty stage (NoveltyRewardTransform(total_reward_key=...), "
+                   "NoveltyStage.annotate)")
+        estimator = "written by loss.value_estimator(batch)"
+        actor = ("written by the behaviour actor when it collects (a ProbabilisticActor with "
+                 "return_log_prob=True, e.g. make_gaussian_actor)")
+        needs = {
+            "value_estimator": [(("next", keys.total_reward), novelty + "; or set_keys(total_reward=...)"),
+                                (("next", keys.reward), "the env's extrinsic reward; or set_keys(reward=...)"),
+                                (("next", keys.done), "written by the env"),
+                                (("next", keys.terminated), "written by the env")],
+            "trust_region_step": [(keys.action, "written by the collector"),
+                                  (keys.sample_log_prob, actor + "; or set_keys(sample_log_prob=...)"),
+                                  (keys.advantage, estimator + " (μ's advantage)"),
+                                  (keys.target_advantage, estimator + " (π's advantage)")],
+            "importance_weights": [(keys.action, "written by the collector"),
+                                   (keys.sample_log_prob, actor + "; or set_keys(sample_log_prob=...)")],
+        }[step]
+        for key, writer in needs:
+            if tensordict.get(key, None) is None:
+                raise KeyError(f"DualTRPOLoss.{step}: no {key!r} in the batch ({writer})")
+
     @torch.no_grad()
     def importance_weights(self, tensordict: TensorDictBase) -> torch.Tensor:
         """c_s = π_θ̃(a|s) / μ_θ(a|s) for every sample (eq. 6.2), μ as stored at collection."""
+        self._require(tensordict, "importance_weights")
         td = tensordict.reshape(-1)
         log_pi = self.target_loss._log_prob(self.target_loss.get_dist(td), td)
         return (log_pi - td.get(self.tensor_keys.sample_log_prob)).exp()
@@ -399,6 +425,7 @@ class DualTRPOLoss(LossModule):
         (Σc)²/(N·Σc²) in (0, 1]); ``kl_target_behavior`` = KL(π || μ_collect); and
         ``target_max_kl``, the radius the target's step used.
         """
+        self._require(tensordict, "trust_region_step")
         with torch.no_grad():
             weights = self.importance_weights(tensordict)
             ess = weights.sum().pow(2) / (weights.numel() * weights.pow(2).sum()).clamp_min(1e-12)

@@ -98,7 +98,7 @@ class IntrinsicAdvantage(nn.Module):
         self.loss_critic_type = loss_critic_type
         # non-episodic: GAE reads flags that are never set, so the return crosses episode ends
         self._done_key = done_key if self.episodic else "_intrinsic_never_done"
-        self._terminated_key = terminated_key if self.episodic else "_intrinsic_never_done"
+        self._terminated_key = terminated_key if self.episodic else "_intrinsic_never_terminated"
         self.estimator = GAE(gamma=gamma, lmbda=lmbda, value_network=critic, average_gae=False)
         self.estimator.set_keys(
             advantage=intrinsic_advantage_key,
@@ -109,21 +109,40 @@ class IntrinsicAdvantage(nn.Module):
             terminated=self._terminated_key,
         )
 
+    @staticmethod
+    def _require(tensordict: TensorDictBase, key: NestedKey, writer: str) -> torch.Tensor:
+        value = tensordict.get(key, None)
+        if value is None:
+            raise KeyError(f"IntrinsicAdvantage: no {key!r} in the batch ({writer})")
+        return value
+
     @torch.no_grad()
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        """Write Â_int and its value target, and add β·Â_int to ``advantage_key``."""
+        """Write Â_int and its value target, and add β·Â_int to ``advantage_key``.
+
+        A ``("next", "nonfinite_cut")`` flag (:mod:`curiosity_rl.training.nonfinite`) also
+        cuts the non-episodic return, so it never bootstraps across a dropped transition."""
+        reward = self._require(tensordict, ("next", self.reward_key), "written by the novelty stage "
+                               "(NoveltyRewardTransform / NoveltyStage.annotate)")
+        self._require(tensordict, self.advantage_key, "written by the policy loss's value_estimator(batch), "
+                      "which runs first")
         if not self.episodic:
-            never = torch.zeros_like(tensordict.get(("next", self.reward_key)), dtype=torch.bool)
-            tensordict.set(("next", self._done_key), never)
+            never = torch.zeros_like(reward, dtype=torch.bool)
+            cut = tensordict.get(("next", "nonfinite_cut"), None)
+            # a cut ends the trace there but still bootstraps V_int(s') (done, not terminated)
+            tensordict.set(("next", self._done_key), never if cut is None else cut.reshape(never.shape).bool())
+            tensordict.set(("next", self._terminated_key), never)
         self.estimator(tensordict)
         if not self.episodic:
             del tensordict[("next", self._done_key)]
+            del tensordict[("next", self._terminated_key)]
         intrinsic = tensordict.get(self.intrinsic_advantage_key)
         tensordict.set(self.advantage_key, tensordict.get(self.advantage_key) + self.beta * intrinsic)
         return tensordict
 
     def loss_critic(self, tensordict: TensorDictBase) -> torch.Tensor:
         """Regression of V_int on its GAE targets (differentiable w.r.t. the intrinsic critic)."""
+        target = self._require(tensordict, self.value_target_key, "written by IntrinsicAdvantage(batch), "
+                               "which runs after the policy loss's value_estimator").detach()
         value = self.critic(tensordict.select(*self.critic.in_keys, strict=False)).get(self.value_key)
-        target = tensordict.get(self.value_target_key).detach()
         return distance_loss(value, target, loss_function=self.loss_critic_type).mean()

@@ -261,7 +261,13 @@ class TRPOLoss(LossModule):
     def _log_prob(self, dist, tensordict: TensorDictBase) -> torch.Tensor:
         # detached: an action sampled with rsample outside no_grad would otherwise carry
         # θ-dependence that cancels the score function
-        return dist.log_prob(tensordict.get(self.tensor_keys.action).detach())
+        action = tensordict.get(self.tensor_keys.action, None)
+        if action is None:
+            raise KeyError(
+                f"TRPOLoss: no action under {self.tensor_keys.action!r} (written by the collector), "
+                "or set_keys(action=...) to the key your batch uses."
+            )
+        return dist.log_prob(action.detach())
 
     def trust_region_step(
         self,
