@@ -7,6 +7,8 @@
 
 Invalid input (unknown key, wrong type, impossible value, unknown task, missing file,
 unusable checkpoint) is one line on stderr and exit code 2, before anything is written.
+Non-finite data with ``train.nonfinite=raise`` is one line on stderr and exit code 1; the
+last checkpoint is intact (``--resume RUN_DIR train.nonfinite=skip`` continues from it).
 """
 from __future__ import annotations
 
@@ -40,12 +42,16 @@ def main(argv: list[str] | None = None) -> int:
             return 2
 
     from curiosity_rl.training.loop import RunExistsError, train
+    from curiosity_rl.training.nonfinite import NonFiniteError
 
     try:
         result = train(cfg, resume=resume_dir is not None)
     except (CheckpointError, RunExistsError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except NonFiniteError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
     s = result.summary
     print(
         f"{s['algorithm']} on {s['env']} (seed {s['seed']}): {s['frames']} frames in {s['wall_time_s']:.0f} s "

@@ -77,6 +77,9 @@ COLUMNS: dict[str, str] = {
     "expected_improvement": "TRPO: the surrogate gain the linearisation predicted for the full step",
     "target_step_norm": "Dual TRPO: step_norm of π's step",
     "target_expected_improvement": "Dual TRPO: expected_improvement of π's step",
+    "nonfinite_frames": "transitions of this batch with a NaN / inf observation, reward or action, each "
+                        "non-finite value counted once; they are left out of every loss "
+                        "(train.nonfinite, curiosity_rl.training.nonfinite)",
 }
 
 TRUST_REGION_COLUMNS = ["kl", "surrogate_improvement", "line_search_steps", "accepted"]
@@ -104,6 +107,7 @@ def metric_columns(algorithm: str) -> list[str]:
         columns += ["step_norm", "expected_improvement"]
     if algorithm == "dual_trpo":
         columns += ["target_step_norm", "target_expected_improvement"]
+    columns += ["nonfinite_frames"]
     return columns
 
 

@@ -72,7 +72,7 @@ from omegaconf.errors import ConfigKeyError, OmegaConfBaseException, ValidationE
 
 __all__ = [
     "ConfigError", "Config", "EnvConfig", "CollectorConfig", "ModelConfig", "TRPOConfig", "ValueConfig",
-    "PPOConfig", "NoveltyConfig", "DualConfig", "EvalConfig", "CheckpointConfig", "LoggerConfig",
+    "PPOConfig", "NoveltyConfig", "DualConfig", "EvalConfig", "CheckpointConfig", "LoggerConfig", "TrainConfig",
     "load_config", "config_from_dict", "config_to_dict", "flatten_keys", "save_config", "default_output_dir",
     "help_text", "parse_args", "RESUME_OVERRIDABLE",
 ]
@@ -255,6 +255,15 @@ class LoggerConfig:
 
 
 @dataclass
+class TrainConfig:
+    """What the training loop does with bad data (curiosity_rl.training.nonfinite)."""
+
+    nonfinite: str = _f("skip", "transitions with a NaN / inf observation, reward or action: 'skip' = left out "
+                        "of every loss and statistic (counted in metrics.csv nonfinite_frames, warned once), "
+                        "'raise' = stop the run with a one-line error (exit code 1)", choices=("skip", "raise"))
+
+
+@dataclass
 class Config:
     """Complete configuration of one training run."""
 
@@ -275,10 +284,11 @@ class Config:
     checkpoint: CheckpointConfig = field(default_factory=CheckpointConfig,
                                          metadata={"help": CheckpointConfig.__doc__})
     logger: LoggerConfig = field(default_factory=LoggerConfig, metadata={"help": LoggerConfig.__doc__})
+    train: TrainConfig = field(default_factory=TrainConfig, metadata={"help": TrainConfig.__doc__})
 
 
 #: Keys that may change when resuming a run: dotted leaves, or group prefixes ending in '.'.
-RESUME_OVERRIDABLE: tuple[str, ...] = ("collector.total_frames", "eval.", "logger.")
+RESUME_OVERRIDABLE: tuple[str, ...] = ("collector.total_frames", "eval.", "logger.", "train.nonfinite")
 
 _BASE_KEY = "base"
 _GROUPS = {f.name: f for f in dataclasses.fields(Config) if dataclasses.is_dataclass(f.default_factory)}
@@ -670,7 +680,8 @@ def parse_args(argv: list[str] | None = None, prog: str | None = None) -> tuple[
     run_dir = args.resume
     for key in map(_override_key, args.overrides):
         if not _resume_key_allowed(key):
-            raise ConfigError(f"{key}: cannot be overridden on resume (only collector.total_frames, eval.*, logger.*)")
+            raise ConfigError(f"{key}: cannot be overridden on resume (only collector.total_frames, eval.*, logger.*, "
+                              "train.nonfinite)")
     if not os.path.isdir(run_dir):
         raise ConfigError(f"{run_dir}: resume directory not found")
     saved_path = os.path.join(run_dir, "config.yaml")

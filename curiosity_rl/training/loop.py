@@ -100,6 +100,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
     # a resumed run re-seeds its env deterministically from the iteration it restarts at
     env = make_env(cfg.env, seed=cfg.seed + RESUME_SEED_STRIDE * iteration)
     agent = build_agent(cfg, env)
+    agent.nonfinite.mode = cfg.train.nonfinite  # NaN / inf transitions: skip or raise
     obs_norm = get_obs_norm(env)
     frames, wall_time, next_eval = 0, 0.0, cfg.eval.every_frames
     last_eval: dict | None = None

@@ -11,6 +11,7 @@ from torch import nn
 from curiosity_rl.modules import GaussianPolicyNet
 from curiosity_rl.objectives import IntrinsicAdvantage
 from curiosity_rl.objectives.diagnostics import explained_variance
+from curiosity_rl.training.nonfinite import NonFiniteFilter
 from curiosity_rl.training.novelty_stage import NoveltyStage
 
 __all__ = ["Agent", "fit_critic", "critic_value_loss", "batch_explained_variance", "policy_std", "step_columns"]
@@ -31,6 +32,8 @@ class Agent:
         novelty: the novelty stage (TRPO-EXP, Dual TRPO), else ``None``.
         intrinsic: the intrinsic reward's own critic and advantage stream
             (``novelty.intrinsic_critic``), else ``None``.
+        nonfinite: the :class:`~curiosity_rl.training.nonfinite.NonFiniteFilter` every
+            ``update`` screens its batch with (``mode`` = ``train.nonfinite``).
     """
 
     algorithm: ClassVar[str]
@@ -43,6 +46,7 @@ class Agent:
         self.optimizers = optimizers
         self.novelty = novelty
         self.intrinsic = intrinsic
+        self.nonfinite = NonFiniteFilter()
 
     def update(self, batch: TensorDictBase, iteration: int) -> dict:
         """Learn from one collected batch; ``iteration`` is the loop's 1-based count of this

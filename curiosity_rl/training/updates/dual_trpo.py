@@ -36,13 +36,17 @@ class DualTRPOAgent(Agent):
     def update(self, batch: TensorDictBase, iteration: int) -> dict:
         loss, keys, intrinsic = self.loss, self.loss.tensor_keys, self.intrinsic
         behavior, target = loss.behavior_loss, loss.target_loss
+        nonfinite = self.nonfinite
+        batch, screened = nonfinite.screen(batch, iteration)  # NaN / inf transitions (train.nonfinite)
         row = self.novelty.annotate(batch)  # Alg. 4 lines 5-7: r_int and r + β·r_int
+        row.update(screened)
         if self.novelty.due(iteration):  # line 8: train the novelty model
-            row["novelty_loss"] = self.novelty.train(batch)
+            row["novelty_loss"] = self.novelty.train(nonfinite.keep(batch))
         with torch.no_grad():
-            loss.value_estimator(batch)  # lines 9-10 and 13-14: Â (μ's reward), Â' (extrinsic)
+            loss.value_estimator(nonfinite.cut(batch))  # lines 9-10 and 13-14: Â (μ's reward), Â' (extrinsic)
             if intrinsic is not None:
                 intrinsic(batch)  # μ only: Â ← Â_ext + β·Â_int
+        batch = nonfinite.keep(batch)
         explained = batch_explained_variance(batch, keys.value, keys.value_target)
         explained_target = batch_explained_variance(batch, keys.target_value, keys.target_value_target)
         info = loss.trust_region_step(batch)  # lines 11-12 and 15-16: both policy steps

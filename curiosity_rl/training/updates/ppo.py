@@ -28,8 +28,10 @@ class PPOAgent(Agent):
     def update(self, batch: TensorDictBase, iteration: int) -> dict:
         loss, keys, optimizer = self.loss, self.loss.tensor_keys, self.optimizers["ppo"]
         params = [p for g in optimizer.param_groups for p in g["params"]]
+        batch, screened = self.nonfinite.screen(batch, iteration)  # NaN / inf transitions (train.nonfinite)
         with torch.no_grad():
-            loss.value_estimator(batch)  # Alg. 2 line 5: Â and R̂ by GAE
+            loss.value_estimator(self.nonfinite.cut(batch))  # Alg. 2 line 5: Â and R̂ by GAE
+        batch = self.nonfinite.keep(batch)
         explained = batch_explained_variance(batch, keys.value, keys.value_target)
         flat = batch.reshape(-1)
         kls, clips, entropies = [], [], []
@@ -45,6 +47,7 @@ class PPOAgent(Agent):
                 clips.append(float(out["clip_fraction"]))
                 entropies.append(float(out["entropy"]))
         return {
+            **screened,
             "kl": kls[-1],
             "clip_fraction": sum(clips) / len(clips),
             "value_loss": critic_value_loss(self._critic_loss, flat),

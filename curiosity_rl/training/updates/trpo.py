@@ -30,14 +30,17 @@ class TRPOAgent(Agent):
         self.critic_epochs, self.critic_minibatch_size = critic_epochs, critic_minibatch_size
 
     def update(self, batch: TensorDictBase, iteration: int) -> dict:
-        loss, keys = self.loss, self.loss.tensor_keys
+        loss, keys, nonfinite = self.loss, self.loss.tensor_keys, self.nonfinite
+        batch, row = nonfinite.screen(batch, iteration)  # NaN / inf transitions (train.nonfinite)
         with torch.no_grad():
-            loss.value_estimator(batch)  # Alg. 1 lines 5-6: Â and R̂ by GAE
+            loss.value_estimator(nonfinite.cut(batch))  # Alg. 1 lines 5-6: Â and R̂ by GAE
+        batch = nonfinite.keep(batch)
         explained = batch_explained_variance(batch, keys.value, keys.value_target)
         info = loss.trust_region_step(batch)  # lines 7-9: natural gradient, line search
         fit_critic(loss.loss_critic, self.optimizers["critic"], batch,  # line 10
                    [*loss.critic_network.in_keys, keys.value_target], self.critic_epochs, self.critic_minibatch_size)
         return {
+            **row,
             **step_columns(info),
             "value_loss": critic_value_loss(loss.loss_critic, batch),
             "explained_variance": explained,

@@ -34,14 +34,17 @@ class TRPOExpAgent(Agent):
         self.critic_epochs, self.critic_minibatch_size = critic_epochs, critic_minibatch_size
 
     def update(self, batch: TensorDictBase, iteration: int) -> dict:
-        loss, keys, intrinsic = self.loss, self.loss.tensor_keys, self.intrinsic
+        loss, keys, intrinsic, nonfinite = self.loss, self.loss.tensor_keys, self.intrinsic, self.nonfinite
+        batch, screened = nonfinite.screen(batch, iteration)  # NaN / inf transitions (train.nonfinite)
         row = self.novelty.annotate(batch)  # Alg. 3 lines 5-6: r_int and r + β·r_int
+        row.update(screened)
         if self.novelty.due(iteration):  # line 7: train the novelty model
-            row["novelty_loss"] = self.novelty.train(batch)
+            row["novelty_loss"] = self.novelty.train(nonfinite.keep(batch))
         with torch.no_grad():
-            loss.value_estimator(batch)  # line 8 (Alg. 1 lines 5-6)
+            loss.value_estimator(nonfinite.cut(batch))  # line 8 (Alg. 1 lines 5-6)
             if intrinsic is not None:
                 intrinsic(batch)  # Â ← Â_ext + β·Â_int
+        batch = nonfinite.keep(batch)
         explained = batch_explained_variance(batch, keys.value, keys.value_target)
         info = loss.trust_region_step(batch)
         critic_keys = [*loss.critic_network.in_keys, keys.value_target]
