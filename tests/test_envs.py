@@ -213,7 +213,8 @@ def test_gym_sync_specs():
     env = make_env(EnvConfig(name="Hopper-v5", num_envs=4, vectorization="gym_sync"), seed=0)
     check_env_specs(env)
     assert env.batch_size == torch.Size([4]) and env_spec_dims(env) == (11, 3)
-    assert set(env.observation_spec.keys()) == {"observation", "step_count", "episode_reward"}
+    assert set(env.observation_spec.keys()) == {"observation", "step_count", "episode_reward",
+                                                 "observation_nonfinite", "reward_nonfinite"}  # NonFiniteGuard flags
     env.close()
 
 
