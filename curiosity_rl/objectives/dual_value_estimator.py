@@ -42,6 +42,7 @@ class DualValueEstimator(nn.Module):
 
     @torch.no_grad()
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        self._loss[0]._require(tensordict, "value_estimator")
         self.behavior(tensordict)
         self.target(tensordict)
         mode = self._loss[0].target_value_estimator

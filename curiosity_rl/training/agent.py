@@ -85,6 +85,9 @@ COLUMNS: dict[str, str] = {
     "target_share": "Dual TRPO: share of this batch's frames collected by π (dual.target_share)",
     "train_return_target": "Dual TRPO: train_return of the episodes π collected (empty without "
                            "dual.target_share)",
+    "nonfinite_frames": "transitions of this batch with a NaN / inf observation, reward or action, each "
+                        "non-finite value counted once; they are left out of every loss "
+                        "(train.nonfinite, curiosity_rl.training.nonfinite)",
 }
 
 TRUST_REGION_COLUMNS = ["kl", "surrogate_improvement", "line_search_steps", "accepted"]
@@ -113,6 +116,7 @@ def metric_columns(algorithm: str) -> list[str]:
     if algorithm == "dual_trpo":
         columns += ["target_step_norm", "target_expected_improvement"]
         columns += ["target_max_kl", "behavior_divergence", "bonus_beta", "target_share", "train_return_target"]
+    columns += ["nonfinite_frames"]
     return columns
 
 
