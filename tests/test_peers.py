@@ -1,0 +1,77 @@
+"""benchmarks/peers.py: both sides really get the same seed, frames and evaluation (issue 14).
+
+sb3-contrib is in the ``test`` extra: a missing sb3_contrib fails this module (no skip).
+"""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import sb3_contrib  # noqa: F401  (an ImportError must fail, never skip)
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import peers  # noqa: E402
+
+
+def _run_cli(*args: str) -> subprocess.CompletedProcess:
+    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"), PYTHONPATH=str(ROOT))
+    return subprocess.run([sys.executable, str(ROOT / "benchmarks" / "peers.py"), *args],
+                          cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+
+
+def test_both_sides_same_seed_frames_and_evaluation(tmp_path):
+    results, runs = tmp_path / "results", tmp_path / "runs"
+    args = ["--tag", "tiny", "--frames", "4096", "--tasks", "Hopper-v5", "--seeds", "3",
+            "--sides", "ours", "sb3", "--sb3-set", "n_steps=512",
+            "--results-dir", str(results), "--runs-dir", str(runs)]
+    proc = _run_cli(*args)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    ours = json.loads((results / "ours_Hopper-v5_s3.json").read_text())
+    sb3 = json.loads((results / "sb3_Hopper-v5_s3.json").read_text())
+    for r, side in ((ours, "ours"), (sb3, "sb3")):
+        assert r["side"] == side and r["task"] == "Hopper-v5"
+        assert r["seed"] == 3
+        assert r["frames_requested"] == 4096
+        assert r["frames"] == 4096  # frames actually trained (summary.json / model.num_timesteps)
+        assert r["eval_episodes"] == len(r["eval_returns"]) == len(r["eval_lengths"]) == 10
+        assert r["eval_seed"] == 3 + peers.EVAL_SEED_OFFSET
+    # the seed really reached each side's trainer
+    assert ours["hyperparameters"]["seed"] == 3
+    assert ours["hyperparameters"]["env"]["name"] == "Hopper-v5"
+    assert ours["hyperparameters"]["collector"]["total_frames"] == 4096
+    assert sb3["hyperparameters"]["used"]["n_steps"] == 512
+    assert (results / "table.md").read_text().count("Hopper-v5") == 1
+
+    # a restart skips finished runs (nothing retrained: the files are untouched)
+    mtimes = {p: p.stat().st_mtime_ns for p in results.glob("*_s3.json")}
+    proc = _run_cli(*args)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "seed 3 (4096 frames) ..." not in proc.stdout
+    assert {p: p.stat().st_mtime_ns for p in results.glob("*_s3.json")} == mtimes
+
+
+def test_budget_must_match_every_sides_batch():
+    # 100k: 100352 = 49 * 2048 = 98 * 1024
+    peers.check_budget(peers.BUDGETS["100k"], ["ours", "sb3", "sb3_zoo"], peers.TASKS, {}, [])
+    peers.check_budget(peers.BUDGETS["1M"], ["ours", "sb3", "sb3_zoo"], peers.TASKS, {}, [])
+    with pytest.raises(SystemExit, match="not a multiple"):
+        peers.check_budget(100_000, ["ours", "sb3"], ["Hopper-v5"], {}, [])
+    with pytest.raises(SystemExit, match="not a multiple"):  # 3072 = 3 * 1024 but not 2048-aligned
+        peers.check_budget(3072, ["ours", "sb3"], ["Hopper-v5"], {}, [])
+
+
+def test_zoo_hyperparameters_and_table():
+    assert peers.sb3_hyperparameters("sb3_zoo", "Reacher-v5") is None  # the zoo has no entry
+    hc = peers.sb3_hyperparameters("sb3_zoo", "HalfCheetah-v5")
+    assert hc["target_kl"] == 0.04 and hc["normalize"] and peers.sb3_batch(hc) == 2048
+    assert peers.sb3_batch(peers.sb3_hyperparameters("sb3", "Hopper-v5")) == 2048
+    recs = [{"task": "Reacher-v5", "side": s, "seed": k, "frames": 8, "eval_return_mean": v}
+            for s, vals in (("ours", [-5, -6, -7]), ("sb3", [-10, -12, -14])) for k, v in enumerate(vals)]
+    text = peers.table(recs)
+    assert "| Reacher-v5 | -6.0 (0,1,2) | -12.0 (0,1,2) | 2.00† |" in text
