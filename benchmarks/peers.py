@@ -359,7 +359,7 @@ def table(records: list[dict]) -> str:
     for s in sides:
         head.append(f"{s} median (seeds)")
     if "ours" in sides and "sb3" in sides:
-        head.append("ratio ours/sb3")
+        head += ["ratio ours/sb3", "ours >= sb3"]
     if "ours" in sides and "sb3_zoo" in sides:
         head.append("ratio ours/sb3_zoo")
     lines = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
@@ -379,6 +379,7 @@ def table(records: list[dict]) -> str:
                 row.append("—")
         if "ours" in sides and "sb3" in sides:
             row.append(_ratio(med["ours"], med["sb3"]))
+            row.append("—" if None in (med["ours"], med["sb3"]) else ("yes" if med["ours"] >= med["sb3"] else "**no**"))
         if "ours" in sides and "sb3_zoo" in sides:
             row.append(_ratio(med["ours"], med["sb3_zoo"]))
         lines.append("| " + " | ".join(row) + " |")

@@ -74,4 +74,4 @@ def test_zoo_hyperparameters_and_table():
     recs = [{"task": "Reacher-v5", "side": s, "seed": k, "frames": 8, "eval_return_mean": v}
             for s, vals in (("ours", [-5, -6, -7]), ("sb3", [-10, -12, -14])) for k, v in enumerate(vals)]
     text = peers.table(recs)
-    assert "| Reacher-v5 | -6.0 (0,1,2) | -12.0 (0,1,2) | 2.00† |" in text
+    assert "| Reacher-v5 | -6.0 (0,1,2) | -12.0 (0,1,2) | 2.00† | yes |" in text
