@@ -31,7 +31,7 @@ Same seeds, same frames, same evaluation for every side:
   ``1M`` = 1001472 = 489 * 2048. The frames actually trained (``summary.json``'s ``frames``,
   ``model.num_timesteps``) are recorded.
 * Evaluation of the final policy: 10 episodes, deterministic (mean action), on a fresh
-  single env seeded once with ``seed + 1_000_003`` (our loop's ``_EVAL_SEED_OFFSET``; then
+  single env seeded once with ``seed + 1_000_003`` (our loop's ``EVAL_SEED_OFFSET``; then
   unseeded resets), raw extrinsic return. Observation normalisation at evaluation uses the
   frozen training statistics on both sides (ours: ``make_eval_env`` loads the training
   ``RunningObservationNorm``; sb3_zoo: the training ``VecNormalize``'s ``obs_rms``, clip 10,
@@ -66,6 +66,9 @@ from typing import Any
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+from curiosity_rl.training.atomic import atomic_write_text  # noqa: E402
+from curiosity_rl.training.evaluation import EVAL_SEED_OFFSET  # noqa: E402  (our loop's rule, for both sides)
 CONFIG = ROOT / "configs" / "trpo_hopper.yaml"
 RESULTS = ROOT / "benchmarks" / "results" / "peers"
 RUNS = ROOT / "runs" / "peers"
@@ -75,7 +78,6 @@ TASKS = ["Ant-v5", "HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Humanoid-v5",
 SIDES = ["ours", "sb3", "sb3_zoo"]
 BUDGETS = {"100k": 100_352, "1M": 1_001_472}  # multiples of 1024 and of 2048
 EVAL_EPISODES = 10
-EVAL_SEED_OFFSET = 1_000_003  # = curiosity_rl.training.loop._EVAL_SEED_OFFSET (checked in main)
 OURS_FRAMES_PER_BATCH = 1024  # configs/base.yaml collector.frames_per_batch
 
 # rl-baselines3-zoo hyperparams/trpo.yml: the MuJoCo entries (Ant/HalfCheetah/Hopper/Walker2d/
@@ -125,10 +127,7 @@ def result_path(results: Path, side: str, task: str, seed: int) -> Path:
 
 
 def write_json(path: Path, record: dict) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(record, indent=2) + "\n")
-    os.replace(tmp, path)
+    atomic_write_text(path, json.dumps(record, indent=2) + "\n")
 
 
 def parse_sets(items: list[str]) -> dict:
@@ -416,9 +415,6 @@ def main(argv: list[str] | None = None) -> int:
     if not args.table:
         if frames is None:
             p.error("--frames is needed for a custom --tag")
-        from curiosity_rl.training import loop
-
-        assert loop._EVAL_SEED_OFFSET == EVAL_SEED_OFFSET, "our evaluation seed rule changed"
         run_all(tag, frames, args.seeds, args.tasks, args.sides, parse_sets(args.sb3_set), args.ours_set,
                 results, args.runs_dir, log=lambda s: print(s, flush=True))
     text = table(load_results(results))

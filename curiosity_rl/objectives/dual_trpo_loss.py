@@ -12,6 +12,9 @@ Both policy steps are :meth:`TRPOLoss.trust_region_step` calls on two
 reward, which advantage) and in the denominator of the ratio: for μ it is μ's own
 log-probability at collection (ratio 1 at the start of the step, plain TRPO); for π it is
 the same stored log-probability, which is now μ's, making the ratio the importance weight.
+
+(A little over 400 lines, most of them the documented keys and options: the loss is one
+object with one set of keys; its value estimation lives in :mod:`dual_value_estimator`.)
 """
 from __future__ import annotations
 

@@ -620,10 +620,9 @@ def load_config(config_path: str | None, overrides: list[str] | tuple[str, ...] 
 
 def save_config(cfg: Config, path: str | os.PathLike) -> None:
     """Write the fully resolved config as YAML (atomically; the parent directory must exist)."""
-    path = os.fspath(path)
-    with open(f"{path}.tmp", "w", encoding="utf-8") as fh:
-        fh.write(yaml.safe_dump(config_to_dict(cfg), sort_keys=False, default_flow_style=None))
-    os.replace(f"{path}.tmp", path)
+    from curiosity_rl.training.atomic import atomic_write_text
+
+    atomic_write_text(path, yaml.safe_dump(config_to_dict(cfg), sort_keys=False, default_flow_style=None))
 
 
 def help_text() -> str:
