@@ -13,6 +13,7 @@ export MUJOCO_GL=egl
 python benchmarks/learning.py --tag 1M_dual_actorsync --seeds 0 1 2 --configs dual_hopper --set dual.sync_critic=false
 python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dual_hopper_traced \
   screen/dual_hopper_klpen screen/dual_hopper_mixed screen/dual_hopper_adaptive
+python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dual_hopper_combo
 python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dual_hopper_ess
 # 2. (next) the two or three best mechanisms and their combination also on HalfCheetah-v5:
 #    add configs/screen/dual_halfcheetah_<mechanism>.yaml and dual_{hopper,halfcheetah}_combo.yaml.
