@@ -15,7 +15,9 @@ python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dua
   screen/dual_hopper_klpen screen/dual_hopper_mixed screen/dual_hopper_adaptive
 python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dual_hopper_combo
 python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dual_hopper_ess
-# 2. (next) the two or three best mechanisms and their combination also on HalfCheetah-v5:
+# 2. The best mechanisms and their combination also on HalfCheetah-v5 (actor-only sync first):
+python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dual_halfcheetah_actorsync
+#    then:
 #    add configs/screen/dual_halfcheetah_<mechanism>.yaml and dual_{hopper,halfcheetah}_combo.yaml.
 # 3. (after issue 14 settles base.yaml's generic defaults) the chosen default as configs/dual_*.yaml:
 #    TRPO and Dual TRPO on Hopper, Walker2d, HalfCheetah, Humanoid (v5), 1M frames, seeds 0-4,
