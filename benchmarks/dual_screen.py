@@ -49,7 +49,8 @@ def main() -> int:
         variants[f"Dual {name}"] = runs(LEARNING / tag, f"dual_{args.task}")
     for path in sorted((LEARNING / "1M_screen").glob(f"dual_{args.task}_*_s*.json")):
         mechanism = path.stem[len(f"dual_{args.task}_"):].rsplit("_s", 1)[0]
-        variants.setdefault(f"Dual {mechanism}", runs(LEARNING / "1M_screen", f"dual_{args.task}_{mechanism}"))
+        found = runs(LEARNING / "1M_screen", f"dual_{args.task}_{mechanism}")
+        variants[f"Dual {mechanism}"] = {**variants.get(f"Dual {mechanism}", {}), **found}
     trpo = variants["TRPO"]
     lines = [f"| variant ({args.task}, 1M frames) | seeds | final return per seed | mean final | vs TRPO "
              "| mean of last 5 evals per seed | mean last-5 | vs TRPO |", "|---|---|---|---|---|---|---|---|"]
