@@ -12,9 +12,10 @@ export MUJOCO_GL=egl
 #    Actor-only sync ran as `--set dual.sync_critic=false` under its own tag.
 python benchmarks/learning.py --tag 1M_dual_actorsync --seeds 0 1 2 --configs dual_hopper --set dual.sync_critic=false
 python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dual_hopper_traced \
-  screen/dual_hopper_klpen screen/dual_hopper_mixed screen/dual_hopper_adaptive
-python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dual_hopper_combo
-python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dual_hopper_ess
+  screen/dual_hopper_klpen screen/dual_hopper_mixed screen/dual_hopper_combo
+#    Ruled out on the dense tasks by seed 0 and their diagnostics (BENCHMARKS.md section 5), kept
+#    for the sparse step: screen/dual_hopper_adaptive (beta never moved), screen/dual_hopper_ess
+#    (ESS > 0.9 on >= 98.6% of iterations, so the guard has nothing to do).
 # 2. The best mechanisms and their combination also on HalfCheetah-v5 (actor-only sync first):
 python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dual_halfcheetah_actorsync
 #    then:
