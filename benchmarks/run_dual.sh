@@ -17,7 +17,8 @@ python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dua
 #    for the sparse step: screen/dual_hopper_adaptive (beta never moved), screen/dual_hopper_ess
 #    (ESS > 0.9 on >= 98.6% of iterations, so the guard has nothing to do).
 # 2. The best mechanisms and their combination also on HalfCheetah-v5 (actor-only sync first):
-python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dual_halfcheetah_actorsync
+python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dual_hopper_actorsync_mixed \
+  screen/dual_halfcheetah_actorsync screen/dual_halfcheetah_mixed
 #    then:
 #    add configs/screen/dual_halfcheetah_<mechanism>.yaml and dual_{hopper,halfcheetah}_combo.yaml.
 # 3. (after issue 14 settles base.yaml's generic defaults) the chosen default as configs/dual_*.yaml:
