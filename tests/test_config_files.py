@@ -41,3 +41,15 @@ def test_sparse_configs_load(path):
     prefix = path.stem.rsplit("_", 1)[0]
     if prefix in algorithm:
         assert cfg.algorithm == algorithm[prefix]
+
+
+@pytest.mark.parametrize("path", sorted((CONFIGS[0].parent / "screen").glob("*.yaml")), ids=lambda p: p.stem)
+def test_screen_configs_change_one_dual_group_over_their_task_config(path):
+    """configs/screen/: the shipped Dual TRPO config of the task with only `dual.*` changed."""
+    cfg = load_config(str(path), [])
+    task = path.stem.split("_")[1]
+    shipped = load_config(str(CONFIGS[0].parent / f"dual_{task}.yaml"), [])
+    assert cfg.algorithm == "dual_trpo" and cfg.env.name == shipped.env.name
+    assert cfg.dual != shipped.dual
+    for group in ("env", "collector", "model", "trpo", "value", "novelty", "eval"):
+        assert getattr(cfg, group) == getattr(shipped, group), group
