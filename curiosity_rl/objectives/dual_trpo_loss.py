@@ -310,26 +310,25 @@ class DualTRPOLoss(LossModule):
         td = tensordict.reshape(-1)
         return kl_divergence(self.target_loss.get_dist(td), self.behavior_loss.get_dist(td)).mean()
 
-    def behavior_divergence(self, tensordict: TensorDictBase) -> torch.Tensor:
-        """mean KL(μ_θ(·|s) ‖ π_θ̃(·|s)) over the batch's states, differentiable w.r.t. μ's
-        parameters only (π detached): the quantity ``behavior_kl_coef`` penalises."""
+    def _divergence_fn(self, tensordict: TensorDictBase):
+        """θ ↦ mean KL(μ_θ(·|s) ‖ π_θ̃(·|s)) on the batch's states, π's distribution computed
+        once and held fixed (detached), μ's at its current parameters on every call."""
         td = tensordict.reshape(-1)
         with torch.no_grad():
             target_dist = self.target_loss.get_dist(td)
-        return kl_divergence(self.behavior_loss.get_dist(td), target_dist).mean()
+        return lambda: kl_divergence(self.behavior_loss.get_dist(td), target_dist).mean()
+
+    def behavior_divergence(self, tensordict: TensorDictBase) -> torch.Tensor:
+        """mean KL(μ_θ ‖ π_θ̃), differentiable w.r.t. μ's parameters only: the quantity
+        ``behavior_kl_coef`` penalises."""
+        return self._divergence_fn(tensordict)()
 
     def _divergence_penalty(self, tensordict: TensorDictBase):
         """λ·KL(μ_θ ‖ π_θ̃) as a function of μ's current parameters, for μ's line search."""
         if self.behavior_kl_coef == 0:
             return None
-        td = tensordict.reshape(-1)
-        with torch.no_grad():
-            target_dist = self.target_loss.get_dist(td)
-
-        def penalty() -> torch.Tensor:
-            return self.behavior_kl_coef * kl_divergence(self.behavior_loss.get_dist(td), target_dist).mean()
-
-        return penalty
+        divergence = self._divergence_fn(tensordict)
+        return lambda: self.behavior_kl_coef * divergence()
 
     def trust_region_step(self, tensordict: TensorDictBase) -> TensorDictBase:
         """Both policy updates of one iteration, in place.
