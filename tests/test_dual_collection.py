@@ -1,4 +1,7 @@
 """Mixed collection (π acts on some copies) and the adaptive bonus weight (issue 16)."""
+import math
+from pathlib import Path
+
 import pytest
 import torch
 from tensordict import TensorDict
@@ -118,3 +121,92 @@ def test_target_share_must_be_whole_env_copies():
     with pytest.raises(ConfigError, match="dual.target_share"):
         load_config(None, ["algorithm=dual_trpo", "env.num_envs=1", "dual.target_share=0.5"])
     assert load_config(None, ["algorithm=dual_trpo", "env.num_envs=8", "dual.target_share=0.25"]).dual.target_share == 0.25
+
+
+def test_adaptive_beta_from_returns_moves_with_the_gap_between_the_policies():
+    weight = AdaptiveBonusWeight(beta=0.5, lr=0.1, return_ema=0.5, tolerance=0.05)
+    # until both policies have an episode, alpha does not move
+    assert weight.update_returns(torch.tensor([90.0]), torch.tensor([])) == 0.5 and weight.last_gap == 0.0
+    # mu trails pi by 10% (twice the tolerance): the clipped gap is -1, alpha grows by lr per iteration
+    betas = [weight.update_returns(torch.tensor([90.0]), torch.tensor([100.0])) for _ in range(5)]
+    assert weight.last_gap == -1.0 and float(weight.alpha) == pytest.approx(0.5)
+    assert all(b2 < b1 for b1, b2 in zip([0.5, *betas], betas))
+    # a 1% deficit moves alpha by a fifth of lr; the moving averages follow the episodes
+    weight.return_sums.copy_(torch.tensor([99.0, 100.0], dtype=torch.float64))
+    weight.return_weights.fill_(1.0)
+    alpha = float(weight.alpha)
+    weight.update_returns(torch.tensor([]), torch.tensor([]))
+    assert weight.last_gap == pytest.approx(-0.2) and float(weight.alpha) == pytest.approx(alpha + 0.02)
+    weight.update_returns(torch.tensor([101.0, 103.0]), torch.tensor([]))  # EMA: 99 -> 100 -> 101.5
+    assert float(weight.returns[0]) == pytest.approx(101.5)
+    # the first episodes count equally (bias-corrected average), not the first one alone
+    fresh = AdaptiveBonusWeight(beta=0.5, return_ema=0.1)
+    fresh.update_returns(torch.tensor([10.0, 30.0]), torch.tensor([20.0]))
+    torch.testing.assert_close(fresh.returns, torch.tensor([10 * 0.9 + 30, 20 * 1.9 / 1.9], dtype=torch.float64)
+                               / torch.tensor([1.9, 1.0], dtype=torch.float64))
+    # mu level with or ahead of pi: alpha decays to 0 and the full beta comes back
+    recovered = [weight.update_returns(torch.tensor([110.0]), torch.tensor([100.0])) for _ in range(20)]
+    assert recovered[-1] == pytest.approx(0.5) and float(weight.alpha) == 0.0
+    # negative returns: the scale is |R_pi|, so a worse mu is still a negative gap
+    neg = AdaptiveBonusWeight(beta=1.0, lr=0.1)
+    neg.update_returns(torch.tensor([-120.0]), torch.tensor([-100.0]))
+    assert neg.last_gap == -1.0 and neg.value < 1.0
+    # the averages are state: they survive a checkpoint, and an older state dict without them loads
+    clone = AdaptiveBonusWeight(beta=0.5, lr=0.1)
+    clone.load_state_dict(weight.state_dict())
+    torch.testing.assert_close(clone.returns, weight.returns)
+    old = {"alpha": torch.tensor(2.0, dtype=torch.float64)}  # a checkpoint from before update_returns
+    fresh = AdaptiveBonusWeight(beta=0.5)
+    fresh.load_state_dict(old)
+    assert fresh.value == pytest.approx(0.5 / 3) and torch.isnan(fresh.returns).all()
+    with pytest.raises(ValueError, match="tolerance"):
+        AdaptiveBonusWeight(beta=0.5, tolerance=0.0)
+
+
+def test_adaptive_beta_from_returns_in_a_real_run(tmp_path):
+    from curiosity_rl.training.config import ConfigError, load_config
+    from curiosity_rl.training.loop import train
+    from test_train_pipeline import ROOT, read_metrics
+
+    overrides = ["env.num_envs=4", "collector.frames_per_batch=256", "collector.total_frames=1024",
+                 "eval.episodes=1", "eval.every_frames=1024", "eval.final_sampled=false", "logger.progress_bar=false",
+                 "value.epochs=1", "dual.target_share=0.25", "dual.adaptive_beta=true", "dual.adaptive_beta_lr=0.5",
+                 "dual.adaptive_beta_signal=returns", f"output_dir={tmp_path / 'run'}"]
+    cfg = load_config(str(ROOT / "configs" / "dual_hopper.yaml"), overrides)
+    train(cfg)
+    rows = read_metrics(tmp_path / "run")
+    # Hopper's first episodes are short: both policies finish some (empty cell = none this batch)
+    mu = [float(r["train_return_behavior"] or "nan") for r in rows]
+    pi = [float(r["train_return_target"] or "nan") for r in rows]
+    assert sum(map(math.isfinite, mu)) >= 3 and sum(map(math.isfinite, pi)) >= 2
+    gaps = [float(r["bonus_gap"]) for r in rows]
+    assert all(-1.0 <= g <= 1.0 for g in gaps) and any(g != 0 for g in gaps)
+    betas = [float(r["bonus_beta"]) for r in rows]
+    # each batch is weighted with the beta the previous gap left: beta_{i+1} = beta / (1 + alpha_i)
+    alpha = 0.0
+    for beta, gap, nxt in zip(betas, gaps, betas[1:]):
+        alpha = min(max(alpha - 0.5 * gap, 0.0), 100.0)
+        assert nxt == pytest.approx(cfg.novelty.beta / (1 + alpha))
+    with pytest.raises(ConfigError, match="dual.adaptive_beta_signal"):
+        load_config(str(ROOT / "configs" / "dual_hopper.yaml"), ["dual.adaptive_beta=true",
+                                                                  "dual.adaptive_beta_signal=returns"])
+
+
+def test_dual_variant_report_is_the_report_algorithm_over_any_file(tmp_path):
+    from curiosity_rl.training.config import REPORT_DUAL, ConfigError, load_config
+
+    path = tmp_path / "tuned.yaml"
+    path.write_text("base: " + str(Path(__file__).resolve().parents[1] / "configs" / "dual_hopper.yaml") + "\n"
+                    "dual: {sync_critic: false, target_share: 0.25, behavior_kl_coef: 1.0, "
+                    "target_value_estimator: traced_gae}\n")
+    tuned = load_config(str(path))
+    assert (tuned.dual.sync_critic, tuned.dual.target_share) == (False, 0.25)
+    report = load_config(str(path), ["dual.variant=report", "dual.sync_critic=true", "dual.adaptive_beta_lr=0.2"])
+    assert {k: getattr(report.dual, k) for k in REPORT_DUAL} == REPORT_DUAL
+    assert report.dual.adaptive_beta_lr == 0.2  # keys outside the preset stay as given
+    default = load_config(None, ["algorithm=dual_trpo"])
+    assert {k: getattr(default.dual, k) for k in REPORT_DUAL} == REPORT_DUAL  # the schema's defaults are the report's
+    with pytest.raises(ConfigError, match=r"^dual.target_share: 0.25 contradicts dual.variant=report"):
+        load_config(str(path), ["dual.variant=report", "dual.target_share=0.25"])
+    with pytest.raises(ConfigError, match="dual.variant"):
+        load_config(None, ["dual.variant=paper"])

@@ -15,6 +15,17 @@ least as well, α decays back to 0 and the full β returns. The advantages shoul
 A^π, i.e. come from the truncated-trace GAE of the target (``target_value_estimator:
 traced_gae``), whose critic regresses on π's values; with plain GAE the target critic tracks
 μ's return and the signal is biased towards 0.
+
+That signal stays near 0 when μ ≈ π (measured on Hopper-v5: α never left ~0, BENCHMARKS.md
+section 5). The second signal, :meth:`AdaptiveBonusWeight.update_returns`, is EIPO's own: the
+extrinsic returns of the two policies' episodes, measured on the data (``dual.target_share``
+lets π collect on some env copies). Each policy's return is an exponential moving average over
+its finished episodes, and the gap is relative and scaled by a tolerance,
+
+    gap = clip((R̄_μ - R̄_π) / (tolerance · max(|R̄_π|, 1)), -1, 1),
+
+so a μ that trails π by ``tolerance`` (5% by default, issue 16's dense goal) moves α by the full
+``lr`` per iteration, and one level with π or ahead lets α decay to 0.
 """
 from __future__ import annotations
 
@@ -40,7 +51,8 @@ class AdaptiveBonusWeight(nn.Module):
         0.0667
     """
 
-    def __init__(self, beta: float, lr: float = 0.05, alpha_max: float = 100.0):
+    def __init__(self, beta: float, lr: float = 0.05, alpha_max: float = 100.0, *,
+                 return_ema: float = 0.1, tolerance: float = 0.05):
         super().__init__()
         if not beta >= 0:
             raise ValueError(f"beta must be >= 0, got {beta}")
@@ -49,12 +61,28 @@ class AdaptiveBonusWeight(nn.Module):
         self.beta = float(beta)
         self.lr = float(lr)
         self.alpha_max = float(alpha_max)
+        if not 0 < return_ema <= 1:
+            raise ValueError(f"return_ema must be in (0, 1], got {return_ema}")
+        if not tolerance > 0:
+            raise ValueError(f"tolerance must be > 0, got {tolerance}")
+        self.return_ema, self.tolerance = float(return_ema), float(tolerance)
         self.register_buffer("alpha", torch.zeros((), dtype=torch.float64))
+        # bias-corrected EMA of the extrinsic episode returns of μ and π (Adam's correction: the
+        # weighted sum over the sum of the weights, so the first episodes count equally)
+        self.register_buffer("return_sums", torch.zeros(2, dtype=torch.float64))
+        self.register_buffer("return_weights", torch.zeros(2, dtype=torch.float64))
+        self.last_gap = float("nan")
 
     @property
     def value(self) -> float:
         """β_eff, the weight to apply to the next batch's intrinsic reward."""
         return self.beta / (1.0 + float(self.alpha))
+
+    @property
+    def returns(self) -> torch.Tensor:
+        """The moving averages (R̄_μ, R̄_π) of the extrinsic episode returns (NaN before any)."""
+        return torch.where(self.return_weights > 0, self.return_sums / self.return_weights.clamp_min(1e-300),
+                           torch.full_like(self.return_sums, float("nan")))
 
     @staticmethod
     def gap(extrinsic_advantage: torch.Tensor) -> float:
@@ -64,9 +92,38 @@ class AdaptiveBonusWeight(nn.Module):
             return 0.0
         return float((adv.mean() / adv.std().clamp_min(1e-8)).clamp(-1.0, 1.0))
 
+    def _load_from_state_dict(self, state_dict, prefix, *args, **kwargs):
+        for name in ("return_sums", "return_weights"):  # checkpoints from before update_returns
+            state_dict.setdefault(prefix + name, getattr(self, name).clone())
+        super()._load_from_state_dict(state_dict, prefix, *args, **kwargs)
+
+    def _step(self, gap: float) -> float:
+        self.last_gap = gap
+        alpha = float(self.alpha) - self.lr * gap
+        self.alpha.fill_(min(max(alpha, 0.0), self.alpha_max))
+        return self.value
+
     @torch.no_grad()
     def update(self, extrinsic_advantage: torch.Tensor) -> float:
         """One step of α on the batch's extrinsic advantages of μ's actions; returns β_eff."""
-        alpha = float(self.alpha) - self.lr * self.gap(extrinsic_advantage)
-        self.alpha.fill_(min(max(alpha, 0.0), self.alpha_max))
-        return self.value
+        return self._step(self.gap(extrinsic_advantage))
+
+    @torch.no_grad()
+    def update_returns(self, behavior_returns: torch.Tensor, target_returns: torch.Tensor) -> float:
+        """One step of α on the extrinsic returns of the episodes each policy ended in this batch.
+
+        Each finished episode moves its policy's moving average by ``return_ema``; α steps
+        every iteration on the gap between the current averages (on a batch where no episode
+        ended, the standing gap), and by 0 until both policies have finished an episode.
+        Returns β_eff.
+        """
+        tau = self.return_ema
+        for i, returns in enumerate((behavior_returns, target_returns)):
+            for r in returns.detach().reshape(-1).double().tolist():
+                self.return_sums[i] = (1 - tau) * self.return_sums[i] + tau * r
+                self.return_weights[i] = (1 - tau) * self.return_weights[i] + tau
+        if not bool((self.return_weights > 0).all()):
+            return self._step(0.0)
+        mu, pi = self.returns.tolist()
+        gap = (mu - pi) / (self.tolerance * max(abs(pi), 1.0))
+        return self._step(min(max(gap, -1.0), 1.0))

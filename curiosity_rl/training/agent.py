@@ -85,6 +85,10 @@ COLUMNS: dict[str, str] = {
     "target_share": "Dual TRPO: share of this batch's frames collected by π (dual.target_share)",
     "train_return_target": "Dual TRPO: train_return of the episodes π collected (empty without "
                            "dual.target_share)",
+    "train_return_behavior": "Dual TRPO: train_return of the episodes μ collected (empty without "
+                             "dual.target_share: then it is train_return)",
+    "bonus_gap": "Dual TRPO: the clipped constraint gap that moved dual.adaptive_beta's α this iteration "
+                 "(< 0: μ trails π; empty when dual.adaptive_beta is off)",
     "nonfinite_frames": "transitions of this batch with a NaN / inf observation, reward or action, each "
                         "non-finite value counted once; they are left out of every loss "
                         "(train.nonfinite, curiosity_rl.training.nonfinite)",
@@ -117,6 +121,8 @@ def metric_columns(algorithm: str) -> list[str]:
         columns += ["target_step_norm", "target_expected_improvement"]
         columns += ["target_max_kl", "behavior_divergence", "bonus_beta", "target_share", "train_return_target"]
     columns += ["nonfinite_frames"]
+    if algorithm == "dual_trpo":
+        columns += ["train_return_behavior", "bonus_gap"]
     return columns
 
 
@@ -225,7 +231,8 @@ def build_agent(cfg, env) -> Agent:
         critics = [*loss.behavior_critic.parameters(), *loss.target_critic.parameters(), *intrinsic_params]
         bonus_weight = AdaptiveBonusWeight(cfg.novelty.beta, lr=dual.adaptive_beta_lr) if dual.adaptive_beta else None
         return DualTRPOAgent(loss, torch.optim.Adam(critics, lr=value.lr), novelty, intrinsic, **critic_fit,
-                             num_target_envs=round(dual.target_share * cfg.env.num_envs), bonus_weight=bonus_weight)
+                             num_target_envs=round(dual.target_share * cfg.env.num_envs), bonus_weight=bonus_weight,
+                             bonus_signal=dual.adaptive_beta_signal)
 
     policy, critic = actor(), make_value_network(obs_spec, **net_kwargs)
     loss = TRPOLoss(policy, critic, **trust_region)

@@ -206,6 +206,12 @@ class NoveltyConfig:
 class DualConfig:
     """Dual TRPO: an exploration policy collects, a target policy learns off-policy."""
 
+    variant: str | None = _f(None, "null = the dual.* keys as given; 'report' = the report's Algorithm 4 as first "
+                             "built: sets sync_every 10, sync_kl null, sync_critic true, is_clip null, "
+                             "target_value_estimator gae, behavior_kl_coef 0, ess_min null, target_share 0, "
+                             "adaptive_beta false, over whatever a config file says (a command-line override of "
+                             "one of those keys to another value is an error)", choices=("report",))
+
     sync_every: int | None = _f(10, "copy the target policy into the exploration policy every this many "
                                 "iterations (>= 1); null = no schedule (sync only on sync_kl, or never)", ge=1)
     sync_kl: float | None = _f(None, "also sync when the mean KL(target || exploration) on the batch "
@@ -228,6 +234,10 @@ class DualConfig:
     adaptive_beta: bool = _f(False, "adapt the bonus weight as beta / (1 + alpha), alpha raised while the target's "
                              "extrinsic advantages of mu's actions are negative (EIPO-style constraint)")
     adaptive_beta_lr: float = _f(0.05, "step of alpha per iteration with dual.adaptive_beta", gt=0)
+    adaptive_beta_signal: str = _f("advantage", "what moves alpha: 'advantage' (the mean of the target's extrinsic "
+                                   "advantages of mu's actions) or 'returns' (mu's extrinsic episode returns against "
+                                   "pi's, EIPO's constraint; needs dual.target_share > 0)",
+                                   choices=("advantage", "returns"))
 
 
 @dataclass
@@ -513,6 +523,30 @@ def _check_meta(key: str, value: Any, meta: typing.Mapping[str, Any]) -> None:
         raise ConfigError(f"{key}: must be {' and '.join(f'{ops[op][1]} {b}' for op, b in active)}, got {value!r}")
 
 
+# The dual.* mechanism keys as the report's Algorithm 4 was first built (``dual.variant: report``).
+REPORT_DUAL = {"sync_every": 10, "sync_kl": None, "sync_critic": True, "is_clip": None,
+               "target_value_estimator": "gae", "behavior_kl_coef": 0.0, "ess_min": None, "target_share": 0.0,
+               "adaptive_beta": False}
+
+
+def _apply_variant(cfg: Config, overrides: list[str] | tuple[str, ...] = ()) -> Config:
+    """``dual.variant: report`` sets :data:`REPORT_DUAL` over the file's keys; an explicit
+    command-line override of one of them to another value contradicts it."""
+    if cfg.dual.variant != "report":
+        return cfg
+    for text in overrides:
+        key = _override_key(text)
+        name = key.partition(".")[2]
+        if key.startswith("dual.") and name in REPORT_DUAL:
+            value = getattr(_typed(_container(_apply_overrides(OmegaConf.create(), [text]))).dual, name)
+            if value != REPORT_DUAL[name]:
+                raise ConfigError(f"{key}: {_short(value)} contradicts dual.variant=report, which sets it to "
+                                  f"{_short(REPORT_DUAL[name])}; drop one of the two")
+    for name, value in REPORT_DUAL.items():
+        setattr(cfg.dual, name, value)
+    return cfg
+
+
 # --------------------------------------------------------------------------- cross-field checks
 def _near(word: str, options: list[str], cutoff: float = 0.5, fmt: str = "{}") -> str:
     match = difflib.get_close_matches(word, options, n=1, cutoff=cutoff)
@@ -542,7 +576,8 @@ def _check_env_name(backend: str, name: str) -> None:
         raise ConfigError(f"env.name: unknown dm-control task {task!r} of domain {domain!r}{hint}")
 
 
-def _validate(cfg: Config) -> Config:
+def _validate(cfg: Config, overrides: list[str] | tuple[str, ...] = ()) -> Config:
+    cfg = _apply_variant(cfg, overrides)
     for key, (f, _) in _LEAVES.items():
         head, _, tail = key.rpartition(".")
         _check_meta(key, getattr(getattr(cfg, head) if head else cfg, tail), f.metadata)
@@ -557,6 +592,9 @@ def _validate(cfg: Config) -> Config:
     if cfg.dual.target_share > 0 and (abs(share - round(share)) > 1e-9 or not 1 <= round(share) < n):
         raise ConfigError(f"dual.target_share: {cfg.dual.target_share} x env.num_envs ({n}) = {share:g} must be a "
                           f"whole number of env copies between 1 and {n - 1}")
+    if cfg.dual.adaptive_beta and cfg.dual.adaptive_beta_signal == "returns" and cfg.dual.target_share == 0:
+        raise ConfigError("dual.adaptive_beta_signal: 'returns' compares mu's episodes with pi's and needs "
+                          "dual.target_share > 0 (pi collecting on some env copies)")
     _check_env_name(cfg.env.backend, cfg.env.name)
     if not cfg.output_dir:
         cfg.output_dir = default_output_dir(cfg)
@@ -615,7 +653,7 @@ def load_config(config_path: str | None, overrides: list[str] | tuple[str, ...] 
         [32, 32]
     """
     conf = _load_yaml_chain(config_path) if config_path is not None else OmegaConf.create()
-    return config_from_dict(_container(_apply_overrides(conf, overrides)))
+    return _validate(_typed(_container(_apply_overrides(conf, overrides))), overrides)
 
 
 def save_config(cfg: Config, path: str | os.PathLike) -> None:

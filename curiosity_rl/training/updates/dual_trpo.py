@@ -38,12 +38,17 @@ class DualTRPOAgent(Agent):
 
     def __init__(self, loss: DualTRPOLoss, critic_optimizer: torch.optim.Optimizer, novelty: NoveltyStage,
                  intrinsic: IntrinsicAdvantage | None = None, *, critic_epochs: int, critic_minibatch_size: int,
-                 num_target_envs: int = 0, bonus_weight: AdaptiveBonusWeight | None = None):
+                 num_target_envs: int = 0, bonus_weight: AdaptiveBonusWeight | None = None,
+                 bonus_signal: str = "advantage"):
         collect = (loss.behavior_actor if num_target_envs == 0
                    else MixedCollectionPolicy(loss.behavior_actor, loss.target_actor, num_target_envs))
         super().__init__(loss.target_actor, collect, loss, {"critic": critic_optimizer}, novelty, intrinsic)
         self.critic_epochs, self.critic_minibatch_size = critic_epochs, critic_minibatch_size
-        self.bonus_weight = bonus_weight
+        if bonus_signal not in ("advantage", "returns"):
+            raise ValueError(f"bonus_signal must be 'advantage' or 'returns', got {bonus_signal!r}")
+        if bonus_signal == "returns" and num_target_envs == 0:
+            raise ValueError("bonus_signal='returns' needs num_target_envs > 0 (episodes of π to compare with)")
+        self.bonus_weight, self.bonus_signal = bonus_weight, bonus_signal
 
     def modules(self) -> dict:
         out = super().modules()
@@ -100,7 +105,10 @@ class DualTRPOAgent(Agent):
         target_value_loss = critic_value_loss(target.loss_critic, batch)
         sync = loss.synchronize(batch)  # line 17
         beta = self.novelty.transform.beta  # the β this batch was trained with
-        if self.bonus_weight is not None:  # EIPO-style: the next batch's β
+        returns = self._returns_by_policy(batch, behavior_rows)
+        if self.bonus_weight is not None and self.bonus_signal == "returns":  # EIPO: J_E(μ) vs J_E(π)
+            self._set_beta(self.bonus_weight.update_returns(*self._episode_returns(batch, behavior_rows)))
+        elif self.bonus_weight is not None:  # EIPO-style, from the advantages: the next batch's β
             advantage = batch.get(keys.target_advantage)
             self._set_beta(self.bonus_weight.update(advantage if behavior_rows is None else advantage[behavior_rows]))
         row.update(step_columns(info, prefix="behavior_"))
@@ -121,16 +129,24 @@ class DualTRPOAgent(Agent):
             behavior_divergence=divergence,
             bonus_beta=beta,
             target_share=0.0 if behavior_rows is None else float(1 - behavior_rows.float().mean()),
-            **self._returns_by_policy(batch, behavior_rows),
+            bonus_gap=float("nan") if self.bonus_weight is None else self.bonus_weight.last_gap,
+            **returns,
         )
         return row
 
     @staticmethod
-    def _returns_by_policy(batch: TensorDictBase, behavior_rows: torch.Tensor | None) -> dict:
-        """Mean extrinsic return of the episodes that ended in this batch, by acting policy."""
-        if behavior_rows is None:
-            return {"train_return_target": float("nan")}
+    def _episode_returns(batch: TensorDictBase, behavior_rows: torch.Tensor | None
+                         ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Extrinsic returns of the episodes that ended in this batch: (μ's, π's)."""
         done = batch.get(("next", "done")).squeeze(-1)
         returns = batch.get(("next", "episode_reward")).squeeze(-1)
-        target_done = done & ~behavior_rows
-        return {"train_return_target": float(returns[target_done].mean()) if target_done.any() else float("nan")}
+        if behavior_rows is None:
+            return returns[done], returns[:0]
+        return returns[done & behavior_rows], returns[done & ~behavior_rows]
+
+    @classmethod
+    def _returns_by_policy(cls, batch: TensorDictBase, behavior_rows: torch.Tensor | None) -> dict:
+        """Mean extrinsic return of the episodes that ended in this batch, by acting policy."""
+        mu, pi = cls._episode_returns(batch, behavior_rows)
+        return {"train_return_behavior": float(mu.mean()) if mu.numel() else float("nan"),
+                "train_return_target": float(pi.mean()) if pi.numel() else float("nan")}

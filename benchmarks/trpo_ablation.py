@@ -1,0 +1,157 @@
+"""Issue 14's ablations: which of configs/base.yaml's generic defaults decide our TRPO at 100k.
+
+    python benchmarks/trpo_ablation.py                       # every candidate, HalfCheetah + Walker2d, seeds 0-4
+    python benchmarks/trpo_ablation.py --candidates base lmbda095 --tasks Hopper-v5
+    python benchmarks/trpo_ablation.py --table               # only (re)write the table
+
+Each candidate is configs/base.yaml's TRPO (``configs/trpo_hopper.yaml``, only ``env.name``
+changed, the protocol of ``benchmarks/peers.py``: 100,352 frames, 10 deterministic evaluation
+episodes of the final policy, nothing in between) with ONE group of keys changed. Every
+candidate runs through ``scripts/sweep.py`` (one sweep per candidate, the grid = the tasks x
+seeds; ``--num-cpus 1`` by default so a 1M benchmark can share the machine). A rerun skips
+finished trials (sweep.py's rule). Each trial's ``summary.json`` is copied, with the
+candidate's overrides, to ``benchmarks/results/trpo_ablation/<tag>/<candidate>_<task>_s<seed>.json``;
+the table (median over seeds of each run's 10-episode mean, the ratio to ``base`` on the same
+seeds, and sb3-contrib's median from ``benchmarks/results/peers/<tag>/`` when it is there)
+goes to ``benchmarks/results/trpo_ablation/<tag>/table.md``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from curiosity_rl.training.atomic import atomic_write_text  # noqa: E402
+
+CONFIG = ROOT / "configs" / "trpo_hopper.yaml"
+BUDGETS = {"100k": 100352}
+TASKS = ["HalfCheetah-v5", "Walker2d-v5"]
+
+# name -> (overrides, what it tests). One group of keys per candidate, against base.yaml.
+CANDIDATES: dict[str, tuple[list[str], str]] = {
+    "base": ([], "configs/base.yaml as shipped"),
+    "lmbda095": (["value.lmbda=0.95"], "GAE lambda 0.95 (sb3, zoo) instead of 0.98"),
+    "batch2048": (["collector.frames_per_batch=2048"], "2048 frames per batch (8 x 256-step segments)"),
+    "envs16": (["env.num_envs=16"], "16 envs x 64-step segments (faster)"),
+    "vepochs10": (["value.epochs=10"], "10 critic epochs instead of 5"),
+    "std-0.5": (["model.init_log_std=-0.5"], "initial std exp(-0.5) = 0.61 instead of 1"),
+    "nonorm": (["env.normalize_obs=false"], "no observation normalisation (sb3's default)"),
+    "maxkl002": (["trpo.max_kl=0.02"], "trust region 0.02 instead of 0.01"),
+}
+
+
+def sweep_dir(runs: Path, tag: str, name: str) -> Path:
+    return runs / tag / name
+
+
+def run_candidate(name: str, tasks: list[str], seeds: list[int], frames: int, runs: Path, tag: str,
+                  num_cpus: int) -> int:
+    overrides, _ = CANDIDATES[name]
+    cmd = [sys.executable, str(ROOT / "scripts" / "sweep.py"), "--config", str(CONFIG),
+           "--grid", "env.name=" + ",".join(tasks), "--seeds", ",".join(map(str, seeds)),
+           "--set", f"collector.total_frames={frames}", "eval.episodes=10", f"eval.every_frames={frames}",
+           *overrides, "--out", str(sweep_dir(runs, tag, name)), "--num-cpus", str(num_cpus)]
+    print("$", " ".join(cmd), flush=True)
+    return subprocess.call(cmd, cwd=ROOT)
+
+
+def collect(name: str, runs: Path, tag: str, results: Path) -> int:
+    """Copy each finished trial's summary (plus the candidate's overrides) to results/."""
+    n = 0
+    for summary in sorted(sweep_dir(runs, tag, name).glob("*/summary.json")):
+        s = json.loads(summary.read_text())
+        record = {"candidate": name, "overrides": CANDIDATES[name][0], "task": s["env"],
+                  "seed": int(s["seed"]), "frames": int(s["frames"]),
+                  "final_return": float(s["final_eval_return_mean"]),
+                  "final_returns": s["final_eval_returns"], "wall_time_s": s["wall_time_s"],
+                  "fps": s["fps"], "run_dir": str(summary.parent.relative_to(ROOT))}
+        atomic_write_text(results / f"{name}_{s['env']}_s{s['seed']}.json", json.dumps(record, indent=2) + "\n")
+        n += 1
+    return n
+
+
+def load(results: Path) -> dict[tuple[str, str], dict[int, float]]:
+    out: dict[tuple[str, str], dict[int, float]] = {}
+    for path in results.glob("*.json"):
+        r = json.loads(path.read_text())
+        out.setdefault((r["candidate"], r["task"]), {})[r["seed"]] = r["final_return"]
+    return out
+
+
+def sb3_scores(tag: str, task: str) -> dict[int, float]:
+    out = {}
+    for path in (ROOT / "benchmarks" / "results" / "peers" / tag).glob(f"sb3_{task}_s*.json"):
+        r = json.loads(path.read_text())
+        out[int(r["seed"])] = float(r["eval_return_mean"])
+    return out
+
+
+def table(results: Path, tag: str) -> str:
+    scores = load(results)
+    tasks = sorted({t for _, t in scores})
+    lines = [f"Our TRPO at {tag} ({BUDGETS[tag]:,} frames), one group of configs/base.yaml's keys changed per row; "
+             "score = mean of 10 deterministic episodes of the final policy; median over seeds "
+             "(per-seed scores in brackets); ratio = median of this row / median of `base` on the same seeds.", ""]
+    for task in tasks:
+        sb3 = sb3_scores(tag, task)
+        lines += [f"### {task}", "", "| candidate | overrides | seeds | median | mean | vs base | per seed |",
+                  "| --- | --- | --- | --- | --- | --- | --- |"]
+        base = scores.get(("base", task), {})
+        for name in CANDIDATES:
+            got = scores.get((name, task))
+            if not got:
+                continue
+            seeds = sorted(got)
+            med = statistics.median(got[s] for s in seeds)
+            common = [s for s in seeds if s in base]
+            ratio = "—"
+            if common and name != "base":
+                b = statistics.median(base[s] for s in common)
+                m = statistics.median(got[s] for s in common)
+                ratio = f"{m / b:.2f}" if b > 0 else f"{m:.0f} vs {b:.0f}"
+            lines.append(f"| {name} | {' '.join(CANDIDATES[name][0]) or '—'} | {','.join(map(str, seeds))} | "
+                         f"{med:.0f} | {statistics.mean(got.values()):.0f} | {ratio} | "
+                         f"{', '.join(f'{got[s]:.0f}' for s in seeds)} |")
+        if sb3:
+            seeds = sorted(sb3)
+            lines.append(f"| sb3-contrib defaults | (peers.py) | {','.join(map(str, seeds))} | "
+                         f"{statistics.median(sb3.values()):.0f} | {statistics.mean(sb3.values()):.0f} | — | "
+                         f"{', '.join(f'{sb3[s]:.0f}' for s in seeds)} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    p.add_argument("--budget", choices=sorted(BUDGETS), default="100k")
+    p.add_argument("--candidates", nargs="+", choices=list(CANDIDATES), default=list(CANDIDATES))
+    p.add_argument("--tasks", nargs="+", default=TASKS)
+    p.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4])
+    p.add_argument("--num-cpus", type=int, default=1)
+    p.add_argument("--runs-dir", type=Path, default=ROOT / "runs" / "trpo_ablation")
+    p.add_argument("--table", action="store_true", help="only (re)write the table")
+    a = p.parse_args(argv)
+    results = ROOT / "benchmarks" / "results" / "trpo_ablation" / a.budget
+    results.mkdir(parents=True, exist_ok=True)
+    rc = 0
+    if not a.table:
+        for name in a.candidates:
+            rc |= run_candidate(name, a.tasks, a.seeds, BUDGETS[a.budget], a.runs_dir, a.budget, a.num_cpus)
+            collect(name, a.runs_dir, a.budget, results)
+    for name in CANDIDATES:
+        collect(name, a.runs_dir, a.budget, results)
+    text = table(results, a.budget)
+    atomic_write_text(results / "table.md", text + "\n")
+    print(text)
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())
