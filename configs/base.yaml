@@ -18,6 +18,7 @@ env:
   num_envs: 8
   vectorization: auto
   normalize_obs: true
+  normalize_reward: false
 collector:
   total_frames: 1000000
   frames_per_batch: 1024

@@ -8,6 +8,12 @@ single float32 vector under ``"observation"``, optionally normalised by
 
     [dm-control only: Unsqueeze/Flatten of non-1-D entries, CatTensors(sorted keys)]
     DoubleToFloat -> ClipActionToSpec -> [RunningObservationNorm] -> NonFiniteGuard -> StepCounter -> RewardSum
+        -> [RunningRewardScale]
+
+``env.normalize_reward`` appends :class:`~curiosity_rl.transforms.RunningRewardScale`
+(reward divided by the running std of the discounted return, Engstrom et al. 2020) after
+``RewardSum``, so ``"episode_reward"`` stays the raw return; :func:`make_eval_env` never
+scales.
 
 :class:`~curiosity_rl.transforms.NonFiniteGuard` replaces NaN / inf in the observation and
 the reward by 0 and flags them (``"observation_nonfinite"``, ``"reward_nonfinite"``).
@@ -45,12 +51,13 @@ Action specs are left bounded as the task declares;
 sent to the simulator.
 
 Modules: :mod:`~curiosity_rl.envs.make` (:func:`make_env`, :func:`make_eval_env`,
-:func:`get_obs_norm`, :func:`env_spec_dims`), :mod:`~curiosity_rl.envs.base_env` (one
+:func:`get_obs_norm`, :func:`get_reward_scale`, :func:`env_spec_dims`), :mod:`~curiosity_rl.envs.base_env` (one
 simulator copy), :mod:`~curiosity_rl.envs.vectorize` (``env.vectorization``),
 :mod:`~curiosity_rl.envs.action_repeat` (:class:`ActionRepeat`),
 :mod:`~curiosity_rl.envs.dm_control` (:func:`split_dmc_name`, the gymnasium adapter, the
-flat observation layout). :class:`RunningObservationNorm` lives in
-:mod:`curiosity_rl.transforms` and is re-exported here (checkpoints and tests name it so).
+flat observation layout). :class:`RunningObservationNorm` and :class:`RunningRewardScale`
+live in :mod:`curiosity_rl.transforms` and are re-exported here (checkpoints and tests name
+them so).
 
 Examples:
     >>> from curiosity_rl.training.config import EnvConfig
@@ -67,16 +74,19 @@ Examples:
 """
 from curiosity_rl.envs.action_repeat import ActionRepeat
 from curiosity_rl.envs.dm_control import split_dmc_name
-from curiosity_rl.envs.make import OBS_KEY, env_spec_dims, get_obs_norm, make_env, make_eval_env
+from curiosity_rl.envs.make import OBS_KEY, env_spec_dims, get_obs_norm, get_reward_scale, make_env, make_eval_env
 from curiosity_rl.envs.vectorize import VECTORIZATION_MODES
 from curiosity_rl.transforms.observation_norm import RunningObservationNorm
+from curiosity_rl.transforms.reward_scaling import RunningRewardScale
 
 __all__ = [
     "ActionRepeat",
     "RunningObservationNorm",
+    "RunningRewardScale",
     "make_env",
     "make_eval_env",
     "get_obs_norm",
+    "get_reward_scale",
     "env_spec_dims",
     "split_dmc_name",
     "VECTORIZATION_MODES",

@@ -1,5 +1,6 @@
 """The env builders: :func:`make_env` (training / evaluation env), :func:`make_eval_env`
-(a frozen single-copy evaluation env), :func:`get_obs_norm` and :func:`env_spec_dims`.
+(a frozen single-copy evaluation env), :func:`get_obs_norm`, :func:`get_reward_scale` and
+:func:`env_spec_dims`.
 
 The transform stack and the vectorisation modes are described in :mod:`curiosity_rl.envs`.
 """
@@ -28,8 +29,9 @@ from curiosity_rl.envs.vectorize import resolve_vectorization, sync_vector
 from curiosity_rl.transforms.action_clip import ClipActionToSpec
 from curiosity_rl.transforms.nonfinite import NonFiniteGuard
 from curiosity_rl.transforms.observation_norm import RunningObservationNorm
+from curiosity_rl.transforms.reward_scaling import RunningRewardScale
 
-__all__ = ["OBS_KEY", "make_env", "make_eval_env", "get_obs_norm", "env_spec_dims"]
+__all__ = ["OBS_KEY", "make_env", "make_eval_env", "get_obs_norm", "get_reward_scale", "env_spec_dims"]
 
 OBS_KEY = "observation"
 
@@ -40,18 +42,22 @@ def _get(cfg: Any, name: str, default: Any = None) -> Any:
     return getattr(cfg, name, default)
 
 
-def make_env(env_cfg: Any, seed: int, *, train: bool = True) -> TransformedEnv:
+def make_env(env_cfg: Any, seed: int, *, train: bool = True, gamma: float | None = None) -> TransformedEnv:
     """Build, seed and return the (possibly batched) training or evaluation env.
 
     Args:
         env_cfg: an :class:`~curiosity_rl.training.config.EnvConfig` (or any object /
             mapping with ``backend``, ``name``, ``num_envs``, ``normalize_obs``,
             ``max_episode_steps`` and optionally ``vectorization``: ``"auto"`` (default),
-            ``"serial"`` or ``"gym_sync"``; see :mod:`curiosity_rl.envs`).
+            ``"serial"`` or ``"gym_sync"``; see :mod:`curiosity_rl.envs`; and
+            ``normalize_reward``, default ``False``).
         seed: seed of the env (``env.set_seed(seed)``; copy ``i`` of a batched env gets
             the ``i``-th seed of TorchRL's seed chain, in both vectorization modes). Rollouts are reproducible for a
             given seed (and torch RNG state of the policy) on one machine.
-        train: when ``False`` the observation normaliser is created in eval mode (frozen).
+        train: when ``False`` the observation normaliser (and reward scaler) is created in
+            eval mode (frozen).
+        gamma: discount of the reward scaler's return accumulator (the agent's
+            ``value.gamma``); required when ``normalize_reward`` is on.
 
     Returns:
         A :class:`~torchrl.envs.TransformedEnv` with batch size ``[]`` (``num_envs == 1``)
@@ -67,6 +73,9 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True) -> TransformedEnv:
     name = _get(env_cfg, "name")
     num_envs = int(_get(env_cfg, "num_envs", 1))
     normalize_obs = bool(_get(env_cfg, "normalize_obs", True))
+    normalize_reward = bool(_get(env_cfg, "normalize_reward", False))
+    if normalize_reward and gamma is None:
+        raise ValueError("normalize_reward needs the discount of the return accumulator: make_env(..., gamma=...)")
     max_steps = _get(env_cfg, "max_episode_steps", None)
     if num_envs < 1:
         raise ValueError(f"num_envs must be >= 1, got {num_envs}")
@@ -120,23 +129,36 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True) -> TransformedEnv:
     # TimeLimit, inside the repeat, ends the same step; the dm-control path relies on this one)
     env.append_transform(StepCounter(max_steps=None if max_steps is None else -(-int(max_steps) // action_repeat)))
     env.append_transform(RewardSum(in_keys=["reward"], out_keys=["episode_reward"]))
-    # TorchRL puts every transform in eval mode when it is attached; the normaliser
-    # learns only in training mode, so set the mode explicitly.
+    if normalize_reward:
+        # after RewardSum: episode_reward (the logged train return) stays the raw return
+        env.append_transform(RunningRewardScale(gamma=float(gamma), in_keys=["reward"]))
+    # TorchRL puts every transform in eval mode when it is attached; the normaliser (and
+    # the reward scaler) learns only in training mode, so set the mode explicitly.
     env.train(bool(train))
     env.set_seed(int(seed))
     return env
 
 
-def get_obs_norm(env: EnvBase) -> RunningObservationNorm | None:
-    """The :class:`RunningObservationNorm` in ``env``'s transform stack, or ``None``."""
+def _find_transform(env: EnvBase, cls: type) -> Transform | None:
     while isinstance(env, TransformedEnv):
         transform = env.transform
         stack = list(transform) if isinstance(transform, Compose) else [transform]
         for t in stack:
-            if isinstance(t, RunningObservationNorm):
+            if isinstance(t, cls):
                 return t
         env = env.base_env
     return None
+
+
+def get_obs_norm(env: EnvBase) -> RunningObservationNorm | None:
+    """The :class:`RunningObservationNorm` in ``env``'s transform stack, or ``None``."""
+    return _find_transform(env, RunningObservationNorm)
+
+
+def get_reward_scale(env: EnvBase) -> RunningRewardScale | None:
+    """The :class:`~curiosity_rl.transforms.RunningRewardScale` in ``env``'s transform stack
+    (``env.normalize_reward``), or ``None``."""
+    return _find_transform(env, RunningRewardScale)
 
 
 def make_eval_env(
@@ -145,6 +167,9 @@ def make_eval_env(
     obs_norm_state_dict: Mapping[str, torch.Tensor] | None = None,
 ) -> TransformedEnv:
     """A separate single-copy env whose normaliser is loaded from a state dict and frozen.
+
+    Its rewards are never scaled (``normalize_reward`` is forced off): evaluation returns
+    are raw extrinsic returns.
 
     Args:
         env_cfg: as for :func:`make_env`; ``num_envs`` is forced to 1.
@@ -159,11 +184,12 @@ def make_eval_env(
         torch.Size([])
     """
     if dataclasses.is_dataclass(env_cfg) and not isinstance(env_cfg, type):
-        env_cfg = dataclasses.replace(env_cfg, num_envs=1)
+        off = {"normalize_reward": False} if "normalize_reward" in {f.name for f in dataclasses.fields(env_cfg)} else {}
+        env_cfg = dataclasses.replace(env_cfg, num_envs=1, **off)
     else:
         env_cfg = {f: _get(env_cfg, f) for f in ("backend", "name", "normalize_obs", "max_episode_steps",
                                                  "vectorization", "action_repeat")}
-        env_cfg["num_envs"] = 1
+        env_cfg.update(num_envs=1, normalize_reward=False)
     env = make_env(env_cfg, seed, train=False)
     norm = get_obs_norm(env)
     if obs_norm_state_dict is not None:

@@ -112,6 +112,10 @@ class EnvConfig:
                             "'serial' (TorchRL SerialEnv), or 'auto' (= gym_sync)",
                             choices=("auto", "serial", "gym_sync"))
     normalize_obs: bool = _f(True, "normalise observations with running mean/std (clipped to +-10)")
+    normalize_reward: bool = _f(False, "scale training rewards by the running std of the discounted return "
+                                "(gamma = value.gamma; Engstrom et al. 2020's reward scaling, no mean subtracted, "
+                                "clipped to +-10). Logged train/eval returns stay raw. With a novelty bonus "
+                                "(trpo_exp, dual_trpo) beta then weighs r_int against the scaled reward")
     max_episode_steps: int | None = _f(None, "episode step limit; null = the task's own limit "
                                        "(gymnasium TimeLimit, dm-control 1000 steps); counts simulator steps", ge=1)
     action_repeat: int = _f(1, "apply each policy action for this many simulator steps, summing the rewards "

@@ -24,7 +24,7 @@ from torchrl.collectors import Collector
 from tqdm import tqdm
 
 import curiosity_rl
-from curiosity_rl.envs import get_obs_norm, make_env, make_eval_env
+from curiosity_rl.envs import get_obs_norm, get_reward_scale, make_env, make_eval_env
 from curiosity_rl.training.agent import Agent, build_agent, metric_columns
 from curiosity_rl.training.atomic import atomic_write_text
 from curiosity_rl.training.checkpoint import (
@@ -83,10 +83,15 @@ def warm_up_observation_statistics(env, agent: Agent, frames: int, action_repeat
 def train(cfg: Config, resume: bool = False) -> TrainResult:
     """Train ``cfg.algorithm`` on ``cfg.env`` until ``cfg.collector.total_frames``.
 
-    With ``resume=True``, restores networks, optimisers, observation-normalisation and
-    novelty statistics, frame count and RNG state from ``output_dir/checkpoints/last.pt``
-    and continues; a missing, corrupt or mismatched checkpoint raises
-    :class:`~curiosity_rl.training.checkpoint.CheckpointError`.
+    With ``resume=True``, restores networks, optimisers, observation-normalisation,
+    reward-scaling and novelty statistics, frame count and RNG state from
+    ``output_dir/checkpoints/last.pt`` and continues; a missing, corrupt or mismatched
+    checkpoint raises :class:`~curiosity_rl.training.checkpoint.CheckpointError`.
+
+    The reward scaler's per-copy return accumulators are saved with its statistics, but a
+    resumed run starts its episodes afresh (a new env, seeded from the iteration; simulator
+    states are not checkpointed), and the collector's first reset zeroes them, exactly as
+    it restarts ``episode_reward``: an accumulator belongs to an episode that is not resumed.
     """
     run_dir = Path(cfg.output_dir)
     if not resume and (run_dir / CHECKPOINT).exists():
@@ -99,10 +104,11 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
     torch.manual_seed(cfg.seed)
     iteration = 0 if checkpoint is None else checkpoint["iteration"]
     # a resumed run re-seeds its env deterministically from the iteration it restarts at
-    env = make_env(cfg.env, seed=cfg.seed + RESUME_SEED_STRIDE * iteration)
+    env = make_env(cfg.env, seed=cfg.seed + RESUME_SEED_STRIDE * iteration, gamma=cfg.value.gamma)
     agent = build_agent(cfg, env)
     agent.nonfinite.mode = cfg.train.nonfinite  # NaN / inf transitions: skip or raise
     obs_norm = get_obs_norm(env)
+    reward_scale = get_reward_scale(env)  # env.normalize_reward (fixed on resume)
     frames, wall_time, next_eval = 0, 0.0, cfg.eval.every_frames
     last_eval: dict | None = None
     if checkpoint is not None:
@@ -110,6 +116,13 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
             agent.load_state_dict(checkpoint)
             if obs_norm is not None:
                 obs_norm.load_state_dict(checkpoint["obs_norm"])
+            # a checkpoint without a "reward_scale" entry (older, or normalize_reward off) only
+            # fits a run without the scaler: env.* cannot change on resume
+            if reward_scale is not None:
+                state = checkpoint.get("reward_scale")
+                if state is None:
+                    raise KeyError("reward_scale (the checkpoint was written without env.normalize_reward)")
+                reward_scale.load_state_dict(state)
         except (KeyError, RuntimeError, ValueError) as exc:
             raise CheckpointError(f"checkpoint {run_dir / CHECKPOINT} does not fit this config: {exc}") from None
         frames, wall_time = checkpoint["frames"], checkpoint["wall_time_s"]
@@ -141,6 +154,7 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
             "frames": frames, "iteration": iteration, "wall_time_s": wall_time,
             "next_eval": next_eval, "last_eval": last_eval,
             "obs_norm": None if obs_norm is None else obs_norm.state_dict(),
+            "reward_scale": None if reward_scale is None else reward_scale.state_dict(),
             "policy": agent.policy.state_dict(), "rng": rng_state(), **agent.state_dict(),
         })
 
