@@ -43,6 +43,11 @@ CANDIDATES: dict[str, tuple[list[str], str]] = {
     "std-0.5": (["model.init_log_std=-0.5"], "initial std exp(-0.5) = 0.61 instead of 1"),
     "nonorm": (["env.normalize_obs=false"], "no observation normalisation (sb3's default)"),
     "maxkl002": (["trpo.max_kl=0.02"], "trust region 0.02 instead of 0.01"),
+    "rscale": (["env.normalize_reward=true"], "reward scaling (RunningRewardScale, Engstrom et al. 2020)"),
+    # round 2: on top of lambda 0.95, round 1's clear winner
+    "lmbda095_rscale": (["value.lmbda=0.95", "env.normalize_reward=true"], "lambda 0.95 + reward scaling"),
+    "lmbda095_envs16": (["value.lmbda=0.95", "env.num_envs=16"], "lambda 0.95 + 16 envs x 64 steps (faster)"),
+    "lmbda095_vepochs10": (["value.lmbda=0.95", "value.epochs=10"], "lambda 0.95 + 10 critic epochs"),
 }
 
 
