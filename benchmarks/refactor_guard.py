@@ -41,7 +41,7 @@ CASES = {
     "trpo_hopper": ("configs/trpo_hopper.yaml", []),
     "ppo_hopper": ("configs/ppo_hopper.yaml", []),
     "trpo_nrnd_hopper": ("configs/trpo_nrnd_hopper.yaml", []),
-    "dual_hopper": ("configs/dual_hopper.yaml", []),
+    "dual_hopper": ("configs/dual_hopper.yaml", ["dual.variant=report"]),  # recorded before the default changed
     "dual_cartpole_ar4": ("configs/sparse/dual_cartpole_ar4.yaml", ["novelty.warmup_frames=4096"]),
 }
 SUMMARY_KEYS = ("frames", "iterations", "final_eval_return_mean", "final_eval_returns", "final_eval_lengths")

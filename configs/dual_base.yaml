@@ -9,3 +9,10 @@ algorithm: dual_trpo
 novelty:
   model: rnd
   normalization: reward_std
+# Issue 16's measured default (BENCHMARKS.md section 5): a sync copies the target's actor only;
+# each critic keeps its own reward (the report's sync also copied the target's critic, a value of
+# r alone, over the behaviour's, a value of r + beta*r_int). Hopper-v5, 1M frames, seeds 0-2:
+# 3579, 3333, 3714 (TRPO 3219, 2964, 3634; the report's sync 1797, 3353, 1453).
+# `dual.variant=report` runs the report's Algorithm 4 as first built.
+dual:
+  sync_critic: false

@@ -45,11 +45,13 @@ def test_sparse_configs_load(path):
 
 @pytest.mark.parametrize("path", sorted((CONFIGS[0].parent / "screen").glob("*.yaml")), ids=lambda p: p.stem)
 def test_screen_configs_change_one_dual_group_over_their_task_config(path):
-    """configs/screen/: the shipped Dual TRPO config of the task with only `dual.*` changed."""
+    """configs/screen/: the shipped Dual TRPO config of the task with only `dual.*` changed, and
+    each a mechanism on top of the report's algorithm (`dual.variant=report`)."""
     cfg = load_config(str(path), [])
     task = path.stem.split("_")[1]
     shipped = load_config(str(CONFIGS[0].parent / f"dual_{task}.yaml"), [])
+    report = load_config(str(CONFIGS[0].parent / f"dual_{task}.yaml"), ["dual.variant=report"])
     assert cfg.algorithm == "dual_trpo" and cfg.env.name == shipped.env.name
-    assert cfg.dual != shipped.dual
+    assert cfg.dual != report.dual
     for group in ("env", "collector", "model", "trpo", "value", "novelty", "eval"):
         assert getattr(cfg, group) == getattr(shipped, group), group

@@ -2,5 +2,6 @@
 # extrinsic advantages of mu's actions) needs a critic of pi's values, hence traced GAE with it.
 base: ../dual_hopper.yaml
 dual:
+  sync_critic: true  # the report's sync, as when this screen ran (configs/dual_base.yaml now ships false)
   adaptive_beta: true
   target_value_estimator: traced_gae

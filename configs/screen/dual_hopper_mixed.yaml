@@ -1,4 +1,5 @@
 # Issue 16 screen: configs/dual_hopper.yaml with one mechanism changed.
 base: ../dual_hopper.yaml
 dual:
+  sync_critic: true  # the report's sync, as when this screen ran (configs/dual_base.yaml now ships false)
   target_share: 0.25
