@@ -16,14 +16,19 @@ python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dua
 #    Ruled out on the dense tasks by seed 0 and their diagnostics (BENCHMARKS.md section 5), kept
 #    for the sparse step: screen/dual_hopper_adaptive (beta never moved), screen/dual_hopper_ess
 #    (ESS > 0.9 on >= 98.6% of iterations, so the guard has nothing to do).
-# 2. The best mechanisms and their combination also on HalfCheetah-v5 (actor-only sync first):
-python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dual_hopper_actorsync_mixed \
-  screen/dual_halfcheetah_actorsync screen/dual_halfcheetah_mixed
-#    then:
-#    add configs/screen/dual_halfcheetah_<mechanism>.yaml and dual_{hopper,halfcheetah}_combo.yaml.
-# 3. (after issue 14 settles base.yaml's generic defaults) the chosen default as configs/dual_*.yaml:
-#    TRPO and Dual TRPO on Hopper, Walker2d, HalfCheetah, Humanoid (v5), 1M frames, seeds 0-4,
-#    eval.final_episodes=10; then python scripts/report.py runs/bench/<tag> (IQM + 95% CIs).
+# 2. The best mechanisms and their combination also on HalfCheetah-v5, and the EIPO-style
+#    bonus constraint from returns (configs/screen/*_eipo.yaml; session 5):
+python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dual_halfcheetah_actorsync \
+  screen/dual_halfcheetah_mixed screen/dual_halfcheetah_eipo screen/dual_hopper_eipo screen/dual_hopper_actorsync_mixed
+#    beta = 0 on HalfCheetah: mu and pi then stay identical (ratio 1, KL 0 on every iteration),
+#    so these runs are TRPO with another random stream: a measure of TRPO's own seed noise.
+python benchmarks/learning.py --tag 1M_dual_beta0 --seeds 0 1 --configs dual_halfcheetah --set novelty.beta=0
+# 3. Dense, the chosen default (configs/dual_base.yaml: actor-only sync) on issue 14's generic
+#    defaults (configs/base.yaml): TRPO and Dual TRPO on Hopper, Walker2d, HalfCheetah, Humanoid
+#    (v5), 1M frames, seeds 0-4, 10 final episodes; seeds outermost, so a partial campaign still
+#    compares every config side by side. Then: python scripts/report.py runs/bench/1M_final
+python benchmarks/learning.py --tag 1M_final --seeds 0 1 2 3 4 --set eval.final_episodes=10 \
+  --configs trpo_hopper dual_hopper trpo_walker dual_walker trpo_halfcheetah dual_halfcheetah trpo_humanoid dual_humanoid
 # 4. Bonus robustness: the chosen Dual and TRPO-EXP NRND at novelty.beta 0.1, 1, 5 on Walker2d, seeds 0-2.
 # 5. Sparse: TRPO, TRPO-EXP (RND), the chosen Dual on cartpole-swingup_sparse (ar4 configs), 3M frames,
 #    seeds 0-7 (TRPO-EXP 0-3); report.py --success cartpole-swingup_sparse=600;
