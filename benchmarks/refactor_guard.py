@@ -37,12 +37,15 @@ RUNS = ROOT / "runs" / "guard"
 TIMING = {"wall_time_s", "fps", "rss_mb"}
 FRAMES = 20480
 
+# Each case pins the settings its reference was recorded with (value.lmbda 0.98 and the report's
+# Dual TRPO were the defaults then; configs/base.yaml and configs/dual_base.yaml changed since).
+_RECORDED = ["value.lmbda=0.98"]
 CASES = {
-    "trpo_hopper": ("configs/trpo_hopper.yaml", []),
-    "ppo_hopper": ("configs/ppo_hopper.yaml", []),
-    "trpo_nrnd_hopper": ("configs/trpo_nrnd_hopper.yaml", []),
-    "dual_hopper": ("configs/dual_hopper.yaml", ["dual.variant=report"]),  # recorded before the default changed
-    "dual_cartpole_ar4": ("configs/sparse/dual_cartpole_ar4.yaml", ["novelty.warmup_frames=4096"]),
+    "trpo_hopper": ("configs/trpo_hopper.yaml", [*_RECORDED]),
+    "ppo_hopper": ("configs/ppo_hopper.yaml", [*_RECORDED]),
+    "trpo_nrnd_hopper": ("configs/trpo_nrnd_hopper.yaml", [*_RECORDED]),
+    "dual_hopper": ("configs/dual_hopper.yaml", [*_RECORDED, "dual.variant=report"]),
+    "dual_cartpole_ar4": ("configs/sparse/dual_cartpole_ar4.yaml", [*_RECORDED, "novelty.warmup_frames=4096"]),
 }
 SUMMARY_KEYS = ("frames", "iterations", "final_eval_return_mean", "final_eval_returns", "final_eval_lengths")
 

@@ -6,7 +6,8 @@
 
 Each candidate is configs/base.yaml's TRPO (``configs/trpo_hopper.yaml``, only ``env.name``
 changed, the protocol of ``benchmarks/peers.py``: 100,352 frames, 10 deterministic evaluation
-episodes of the final policy, nothing in between) with ONE group of keys changed. Every
+episodes of the final policy, nothing in between; ``BASE_OVERRIDES`` pins base.yaml as it was
+when round 1 ran) with ONE group of keys changed. Every
 candidate runs through ``scripts/sweep.py`` (one sweep per candidate, the grid = the tasks x
 seeds; ``--num-cpus 1`` by default so a 1M benchmark can share the machine). A rerun skips
 finished trials (sweep.py's rule). Each trial's ``summary.json`` is copied, with the
@@ -33,9 +34,14 @@ CONFIG = ROOT / "configs" / "trpo_hopper.yaml"
 BUDGETS = {"100k": 100352}
 TASKS = ["HalfCheetah-v5", "Walker2d-v5"]
 
-# name -> (overrides, what it tests). One group of keys per candidate, against base.yaml.
+# The base the candidates were measured against: configs/base.yaml as it was (lambda 0.98) when
+# round 1 ran; lambda 0.95 became base.yaml's default from this benchmark. Pinned so a rerun
+# reproduces (and skips) the recorded runs.
+BASE_OVERRIDES = ["value.lmbda=0.98"]
+
+# name -> (overrides, what it tests). One group of keys per candidate, on top of BASE_OVERRIDES.
 CANDIDATES: dict[str, tuple[list[str], str]] = {
-    "base": ([], "configs/base.yaml as shipped"),
+    "base": ([], "configs/base.yaml as it was (trpo_mpi's lambda 0.98)"),
     "lmbda095": (["value.lmbda=0.95"], "GAE lambda 0.95 (sb3, zoo) instead of 0.98"),
     "batch2048": (["collector.frames_per_batch=2048"], "2048 frames per batch (8 x 256-step segments)"),
     "envs16": (["env.num_envs=16"], "16 envs x 64-step segments (faster)"),
@@ -61,7 +67,7 @@ def run_candidate(name: str, tasks: list[str], seeds: list[int], frames: int, ru
     cmd = [sys.executable, str(ROOT / "scripts" / "sweep.py"), "--config", str(CONFIG),
            "--grid", "env.name=" + ",".join(tasks), "--seeds", ",".join(map(str, seeds)),
            "--set", f"collector.total_frames={frames}", "eval.episodes=10", f"eval.every_frames={frames}",
-           *overrides, "--out", str(sweep_dir(runs, tag, name)), "--num-cpus", str(num_cpus)]
+           *BASE_OVERRIDES, *overrides, "--out", str(sweep_dir(runs, tag, name)), "--num-cpus", str(num_cpus)]
     print("$", " ".join(cmd), flush=True)
     return subprocess.call(cmd, cwd=ROOT)
 

@@ -1,6 +1,6 @@
 # Shared base of every config: the report's baseline, OpenAI Baselines' trpo_mpi defaults
-# (max_kl 0.01, cg_iters 10, cg_damping 0.1, gamma 0.99, lambda 0.98, 1024 frames per batch,
-# 5 value epochs at lr 1e-3 with minibatches of 64, observation normalisation).
+# (max_kl 0.01, cg_iters 10, cg_damping 0.1, gamma 0.99, 1024 frames per batch, 5 value epochs
+# at lr 1e-3 with minibatches of 64, observation normalisation), except GAE lambda (below).
 # Files for one (algorithm, task) say only what differs: `base: base.yaml` plus a few keys.
 algorithm: trpo
 seed: 0
@@ -35,7 +35,12 @@ trpo:
   normalize_advantage: true
 value:
   gamma: 0.99
-  lmbda: 0.98
+  # 0.95 (sb3-contrib's and rl-baselines3-zoo's value), not trpo_mpi's 0.98: issue 14's ablations
+  # (BENCHMARKS.md section 4; benchmarks/trpo_ablation.py), 100,352 frames, seeds 0-4, median of
+  # 10 final deterministic episodes: HalfCheetah-v5 808 vs 553, Walker2d-v5 628 vs 391; with it
+  # our median is >= sb3-contrib's default TRPO on all 8 MuJoCo tasks of benchmarks/peers.py
+  # (seeds 0-2; with 0.98 on 5 of 8), though Hopper-v5 falls from 2854 to 1391 (sb3 1275).
+  lmbda: 0.95
   lr: 1.0e-3
   epochs: 5
   minibatch_size: 64

@@ -15,7 +15,7 @@ obs, act = env.observation_spec, env.action_spec
 loss = DualTRPOLoss(make_gaussian_actor(obs, act), make_value_network(obs),  # behaviour μ, V
                     make_gaussian_actor(obs, act), make_value_network(obs, out_key="target_state_value"),
                     max_kl=0.01, sync_every=10)  # target π, V' (extrinsic reward only)
-loss.make_value_estimator(ValueEstimators.GAE, gamma=0.99, lmbda=0.98)
+loss.make_value_estimator(ValueEstimators.GAE, gamma=0.99, lmbda=0.95)
 critics = torch.optim.Adam([*loss.behavior_critic.parameters(), *loss.target_critic.parameters()], lr=1e-3)
 novelty_loss, novelty_opt = NoveltyLoss(rnd, update_fraction=0.25), torch.optim.Adam(rnd.parameters(), lr=1e-4)
 for batch in Collector(env, loss.behavior_actor, frames_per_batch=1024, total_frames=4096):

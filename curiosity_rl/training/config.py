@@ -160,7 +160,7 @@ class ValueConfig:
     """Value function and advantage estimation (GAE)."""
 
     gamma: float = _f(0.99, "discount factor, in (0, 1]", gt=0, le=1)
-    lmbda: float = _f(0.98, "GAE lambda, in (0, 1]", gt=0, le=1)
+    lmbda: float = _f(0.95, "GAE lambda, in (0, 1] (0.95, not trpo_mpi's 0.98: configs/base.yaml says why)", gt=0, le=1)
     lr: float = _f(1e-3, "Adam learning rate of the value network", gt=0)
     epochs: int = _f(5, "value-regression epochs per iteration", ge=1)
     minibatch_size: int = _f(64, "value-regression minibatch size", ge=1)
