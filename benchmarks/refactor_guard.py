@@ -42,7 +42,7 @@ FRAMES = 20480
 _RECORDED = ["value.lmbda=0.98"]
 CASES = {
     "trpo_hopper": ("configs/trpo_hopper.yaml", [*_RECORDED]),
-    "ppo_hopper": ("configs/ppo_hopper.yaml", [*_RECORDED]),
+    "ppo_hopper": ("configs/ppo_hopper.yaml", []),  # sets its own lambda 0.95
     "trpo_nrnd_hopper": ("configs/trpo_nrnd_hopper.yaml", [*_RECORDED]),
     "dual_hopper": ("configs/dual_hopper.yaml", [*_RECORDED, "dual.variant=report"]),
     "dual_cartpole_ar4": ("configs/sparse/dual_cartpole_ar4.yaml", [*_RECORDED, "novelty.warmup_frames=4096"]),
