@@ -1,0 +1,7 @@
+# Issue 16 screen on Hopper-v5: actor-only sync every 5 iterations instead of 10. With an
+# actor-only sync every iteration, mu collects as pi and Dual TRPO is TRPO; sync_every sets how
+# far the bonus may take mu from pi between syncs.
+base: ../dual_hopper.yaml
+dual:
+  sync_critic: false
+  sync_every: 5
