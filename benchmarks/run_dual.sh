@@ -23,6 +23,8 @@ python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dua
 #    beta = 0 on HalfCheetah: mu and pi then stay identical (ratio 1, KL 0 on every iteration),
 #    so these runs are TRPO with another random stream: a measure of TRPO's own seed noise.
 python benchmarks/learning.py --tag 1M_dual_beta0 --seeds 0 1 --configs dual_halfcheetah --set novelty.beta=0
+#    actor-only sync every 5 iterations (how far the bonus may take mu from pi between syncs):
+python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dual_hopper_sync5 screen/dual_halfcheetah_sync5
 # 3. Dense, the chosen default (configs/dual_base.yaml: actor-only sync) on issue 14's generic
 #    defaults (configs/base.yaml): TRPO and Dual TRPO on Hopper, Walker2d, HalfCheetah, Humanoid
 #    (v5), 1M frames, seeds 0-4, 10 final episodes; seeds outermost, so a partial campaign still
