@@ -105,9 +105,9 @@ class DualTRPOAgent(Agent):
         target_value_loss = critic_value_loss(target.loss_critic, batch)
         sync = loss.synchronize(batch)  # line 17
         beta = self.novelty.transform.beta  # the β this batch was trained with
-        returns = self._returns_by_policy(batch, behavior_rows)
+        mu_returns, pi_returns = self._episode_returns(batch, behavior_rows)
         if self.bonus_weight is not None and self.bonus_signal == "returns":  # EIPO: J_E(μ) vs J_E(π)
-            self._set_beta(self.bonus_weight.update_returns(*self._episode_returns(batch, behavior_rows)))
+            self._set_beta(self.bonus_weight.update_returns(mu_returns, pi_returns))
         elif self.bonus_weight is not None:  # EIPO-style, from the advantages: the next batch's β
             advantage = batch.get(keys.target_advantage)
             self._set_beta(self.bonus_weight.update(advantage if behavior_rows is None else advantage[behavior_rows]))
@@ -130,7 +130,8 @@ class DualTRPOAgent(Agent):
             bonus_beta=beta,
             target_share=0.0 if behavior_rows is None else float(1 - behavior_rows.float().mean()),
             bonus_gap=float("nan") if self.bonus_weight is None else self.bonus_weight.last_gap,
-            **returns,
+            train_return_behavior=float(mu_returns.mean()) if mu_returns.numel() else float("nan"),
+            train_return_target=float(pi_returns.mean()) if pi_returns.numel() else float("nan"),
         )
         return row
 
@@ -143,10 +144,3 @@ class DualTRPOAgent(Agent):
         if behavior_rows is None:
             return returns[done], returns[:0]
         return returns[done & behavior_rows], returns[done & ~behavior_rows]
-
-    @classmethod
-    def _returns_by_policy(cls, batch: TensorDictBase, behavior_rows: torch.Tensor | None) -> dict:
-        """Mean extrinsic return of the episodes that ended in this batch, by acting policy."""
-        mu, pi = cls._episode_returns(batch, behavior_rows)
-        return {"train_return_behavior": float(mu.mean()) if mu.numel() else float("nan"),
-                "train_return_target": float(pi.mean()) if pi.numel() else float("nan")}
