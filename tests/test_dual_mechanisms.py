@@ -1,10 +1,14 @@
 """Dual TRPO's mechanisms beyond the report (issue 16): the divergence penalty on μ, the
-truncated-trace GAE of the target, the effective-sample-size guard."""
+truncated-trace GAE of the target, the effective-sample-size guard, the target's entropy
+penalty and the sync that keeps μ's noise."""
+import math
+
 import pytest
 import torch
 from torchrl.objectives import ValueEstimators
 from torchrl.objectives.value.functional import generalized_advantage_estimate
 
+from curiosity_rl.objectives import DualTRPOLoss
 from curiosity_rl.objectives.off_policy_advantage import truncated_trace_gae
 from test_dual_trpo_loss import collect, make_dual, perturb
 
@@ -152,7 +156,93 @@ def test_ess_guard_shrinks_the_target_step_in_proportion():
     assert float(off.trust_region_step(batch)["target_max_kl"]) == pytest.approx(off.target_loss.max_kl)
 
 
+# -------------------------------------------------------- target entropy penalty, sync
+def batch_with_advantages(loss, seed=0):
+    td = collect(loss.behavior_actor)
+    td["advantage"] = torch.randn(td.shape + (1,), generator=torch.Generator().manual_seed(seed), dtype=torch.float64)
+    td["target_advantage"] = td["advantage"].clone()
+    return td
+
+
+def test_target_entropy_is_the_closed_form_gaussian_entropy_and_its_gradient():
+    loss = make_dual(target_entropy_coef=0.1)
+    perturb(loss.target_actor, seed=3)
+    td = collect(loss.behavior_actor).reshape(-1)
+    params = list(loss.target_actor.parameters())
+    ours = loss.target_entropy(td)
+    # H(N(m, diag s²)) = sum_d (log s_d + (1 + log 2π) / 2), the same in every state
+    log_std = loss.target_actor.module[0].module.log_std
+    closed = (log_std + 0.5 * (1 + math.log(2 * math.pi))).sum()
+    torch.testing.assert_close(ours, closed, rtol=1e-12, atol=1e-12)
+    grads = torch.autograd.grad(ours, params, allow_unused=True)
+    index = next(i for i, p in enumerate(params) if p is log_std)
+    torch.testing.assert_close(grads[index], torch.ones_like(log_std))  # dH / d log s_d = 1
+    assert all(g is None or torch.count_nonzero(g) == 0 for i, g in enumerate(grads) if i != index)
+
+
+def test_entropy_penalty_shrinks_the_target_noise_inside_its_trust_region():
+    stds = {}
+    for coef in (0.0, 1.0):
+        loss = make_dual(target_entropy_coef=coef)
+        td = batch_with_advantages(loss)
+        info = loss.trust_region_step(td)
+        assert info["target_accepted"]
+        assert float(info["target_kl"]) <= loss.target_loss.max_kl + 1e-12
+        stds[coef] = float(loss.target_actor.module[0].module.log_std.exp().mean())
+        # μ's step does not see the target's penalty
+        if coef == 0.0:
+            behavior_ref = torch.cat([p.detach().reshape(-1) for p in loss.behavior_actor.parameters()])
+        else:
+            behavior = torch.cat([p.detach().reshape(-1) for p in loss.behavior_actor.parameters()])
+            assert torch.equal(behavior, behavior_ref)
+    assert stds[1.0] < stds[0.0]
+
+
+def test_zero_entropy_coefficient_and_full_sync_are_the_report_exactly():
+    steps = []
+    for kwargs in ({}, {"target_entropy_coef": 0.0, "sync_log_std": True}):
+        loss = make_dual(**kwargs)
+        perturb(loss.target_actor, seed=3)
+        loss.trust_region_step(batch_with_advantages(loss))
+        loss.sync()
+        steps.append(torch.cat([p.detach().reshape(-1) for m in (loss.target_actor, loss.behavior_actor)
+                                for p in m.parameters()]))
+    assert torch.equal(steps[0], steps[1])
+
+
+def test_sync_without_log_std_keeps_the_exploration_noise_and_copies_the_rest():
+    loss = make_dual(sync_log_std=False)
+    assert torch.equal(loss.behavior_actor.module[0].module.log_std, loss.target_actor.module[0].module.log_std)
+    perturb(loss.target_actor, seed=3)
+    mu_log_std = loss.behavior_actor.module[0].module.log_std.detach().clone()
+    loss.sync()
+    for (name, p_mu), p_pi in zip(loss.behavior_actor.named_parameters(), loss.target_actor.parameters()):
+        if name.endswith("log_std"):
+            assert torch.equal(p_mu, mu_log_std) and not torch.equal(p_mu, p_pi)
+        else:
+            assert torch.equal(p_mu, p_pi), name
+    full = make_dual()
+    perturb(full.target_actor, seed=3)
+    full.sync()
+    assert torch.equal(full.behavior_actor.module[0].module.log_std, full.target_actor.module[0].module.log_std)
+
+
 def test_bad_mechanism_arguments_are_refused():
+    with pytest.raises(ValueError, match="target_entropy_coef"):
+        make_dual(target_entropy_coef=-0.1)
+    # a state-dependent scale (TorchRL's NormalParamExtractor) has no log_std to keep
+    from tensordict.nn import NormalParamExtractor, TensorDictModule
+    from torchrl.modules import ProbabilisticActor, TanhNormal
+    from test_dual_trpo_loss import ACT, OBS_DIM, SPEC
+    from curiosity_rl.modules import make_value_network
+
+    def actor():
+        net = torch.nn.Sequential(torch.nn.Linear(OBS_DIM, 2 * ACT.shape[-1]), NormalParamExtractor())
+        return ProbabilisticActor(TensorDictModule(net, ["observation"], ["loc", "scale"]), ["loc", "scale"],
+                                  distribution_class=TanhNormal, return_log_prob=True)
+    with pytest.raises(ValueError, match="sync_log_std"):
+        DualTRPOLoss(actor(), make_value_network(SPEC), actor(),
+                     make_value_network(SPEC, out_key="target_state_value"), sync_log_std=False)
     with pytest.raises(ValueError, match="behavior_kl_coef"):
         make_dual(behavior_kl_coef=-1.0)
     with pytest.raises(ValueError, match="ess_min"):

@@ -78,6 +78,19 @@ class DualTRPOLoss(LossModule):
             weights on the batch is below ``ess_min`` (in (0, 1]), the target's trust
             region shrinks to δ·ESS/ess_min for that step (GePPO, Queeney et al. 2021,
             choose how far to trust off-policy data by its ESS). ``None`` (default): off.
+        target_entropy_coef: c of an entropy *penalty* in the target's step, which maximises
+            L_π(θ̃) - c·mean H(π_θ̃(·|s)) inside π's trust region. The target is the policy that
+            is deployed and evaluated with its mean action; in Dual TRPO it need not explore
+            (μ does), so its noise can be driven down until its sampled and its mean-action
+            behaviour agree, where a noisy target can score with sampled actions and fail with
+            the mean (issue 16: "a brittle mean-action policy"). The opposite sign of the
+            entropy bonus of A3C/PPO (Mnih et al. 2016, eq. 8 of the arXiv version).
+            ``0`` (default, the report) is no penalty.
+        sync_log_std: whether a sync also copies the actor's state-independent log standard
+            deviation (every parameter whose name ends in ``log_std``). ``True`` (default, the
+            report's line 17) copies the whole actor; ``False`` copies the mean network only,
+            so μ keeps its own exploration noise while π's shrinks under
+            ``target_entropy_coef``.
 
     Use: ``loss.value_estimator(batch)`` writes both advantages,
     :meth:`trust_region_step` takes both policy steps, ``loss(batch)["loss_critic"]``
@@ -160,12 +173,19 @@ class DualTRPOLoss(LossModule):
         sync_at_start: bool = True,
         behavior_kl_coef: float = 0.0,
         ess_min: float | None = None,
+        target_entropy_coef: float = 0.0,
+        sync_log_std: bool = True,
     ):
         if target_value_estimator not in ("gae", "vtrace", "traced_gae"):
             raise ValueError(
                 f"target_value_estimator must be 'gae', 'vtrace' or 'traced_gae', got {target_value_estimator!r}")
         if not behavior_kl_coef >= 0:
             raise ValueError(f"behavior_kl_coef must be >= 0, got {behavior_kl_coef}")
+        if not target_entropy_coef >= 0:
+            raise ValueError(f"target_entropy_coef must be >= 0, got {target_entropy_coef}")
+        if not sync_log_std and not any(n.endswith("log_std") for n, _ in behavior_actor.named_parameters()):
+            raise ValueError("sync_log_std=False needs actors with a state-independent 'log_std' parameter "
+                             "(make_gaussian_actor's); this actor has none")
         if ess_min is not None and not 0 < ess_min <= 1:
             raise ValueError(f"ess_min must be in (0, 1] or None, got {ess_min}")
         if sync_every is not None and sync_every < 1:
@@ -204,11 +224,13 @@ class DualTRPOLoss(LossModule):
         self.sync_critic = bool(sync_critic)
         self.behavior_kl_coef = float(behavior_kl_coef)
         self.ess_min = ess_min
+        self.target_entropy_coef = float(target_entropy_coef)
+        self.sync_log_std = bool(sync_log_std)
         self.register_buffer("iteration", torch.zeros((), dtype=torch.long))
         self.register_buffer("num_syncs", torch.zeros((), dtype=torch.long))
         self.set_keys(value=behavior_critic.out_keys[0], target_value=target_critic.out_keys[0])
         if sync_at_start:
-            self.sync(critic=True)
+            self.sync(critic=True, log_std=True)
 
     # ------------------------------------------------------------------ parts
     @property
@@ -330,6 +352,18 @@ class DualTRPOLoss(LossModule):
         divergence = self._divergence_fn(tensordict)
         return lambda: self.behavior_kl_coef * divergence()
 
+    def target_entropy(self, tensordict: TensorDictBase) -> torch.Tensor:
+        """mean H(π_θ̃(·|s)) over the batch's states, differentiable w.r.t. π's parameters:
+        the quantity ``target_entropy_coef`` penalises."""
+        return self.target_loss.get_dist(tensordict.reshape(-1)).entropy().mean()
+
+    def _entropy_penalty(self, tensordict: TensorDictBase):
+        """c·mean H(π_θ̃) as a function of π's current parameters, for π's line search."""
+        if self.target_entropy_coef == 0:
+            return None
+        td = tensordict.reshape(-1)
+        return lambda: self.target_entropy_coef * self.target_entropy(td)
+
     def trust_region_step(self, tensordict: TensorDictBase) -> TensorDictBase:
         """Both policy updates of one iteration, in place.
 
@@ -337,7 +371,8 @@ class DualTRPOLoss(LossModule):
           minus ``behavior_kl_coef``·KL(μ ‖ π) when that is set;
         * target: TRPO on the extrinsic advantages Â' with the importance-weighted
           surrogate mean[π_θ̃/μ_θ · Â'] (eq. 6.2, lines 13-16); its trust region bounds
-          KL(π_before || π_after), of radius δ, or δ·ESS/ess_min under the ESS guard.
+          KL(π_before || π_after), of radius δ, or δ·ESS/ess_min under the ESS guard;
+          minus ``target_entropy_coef``·H(π) when that is set.
 
         Returns detached diagnostics: ``behavior_*`` and ``target_*`` for each step's
         ``kl``, ``accepted``, ``line_search_steps``, ``surrogate_improvement``,
@@ -355,7 +390,8 @@ class DualTRPOLoss(LossModule):
         target_max_kl = self.target_loss.max_kl
         if self.ess_min is not None and float(ess) < self.ess_min:
             target_max_kl *= float(ess) / self.ess_min
-        target = self.target_loss.trust_region_step(tensordict, max_kl=target_max_kl)
+        target = self.target_loss.trust_region_step(tensordict, penalty_fn=self._entropy_penalty(tensordict),
+                                                    max_kl=target_max_kl)
         out = TensorDict(
             is_ratio_mean=weights.mean(),
             is_ratio_max=weights.max(),
@@ -397,15 +433,19 @@ class DualTRPOLoss(LossModule):
 
     # ----------------------------------------------------------------- sync
     @torch.no_grad()
-    def sync(self, critic: bool | None = None) -> None:
+    def sync(self, critic: bool | None = None, log_std: bool | None = None) -> None:
         """θ ← θ̃, φ ← φ̃ (Algorithm 4 line 17): exact in-place copies, so a collector
         holding the behaviour actor acts with the target's weights from now on. The critic
-        is copied when ``critic`` (default: ``sync_critic``) is true."""
+        is copied when ``critic`` (default: ``sync_critic``) is true, the actor's
+        ``log_std`` when ``log_std`` (default: ``sync_log_std``) is."""
         pairs = [(self.behavior_actor, self.target_actor)]
         if self.sync_critic if critic is None else critic:
             pairs.append((self.behavior_critic, self.target_critic))
+        keep_std = not (self.sync_log_std if log_std is None else log_std)
         for dst, src in pairs:
-            for p_dst, p_src in zip(dst.parameters(), src.parameters()):
+            for (name, p_dst), p_src in zip(dst.named_parameters(), src.parameters()):
+                if keep_std and dst is self.behavior_actor and name.endswith("log_std"):
+                    continue
                 p_dst.copy_(p_src)
             for b_dst, b_src in zip(dst.buffers(), src.buffers()):
                 b_dst.copy_(b_src)

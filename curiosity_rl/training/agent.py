@@ -89,6 +89,8 @@ COLUMNS: dict[str, str] = {
                              "dual.target_share: then it is train_return)",
     "bonus_gap": "Dual TRPO: the clipped constraint gap that moved dual.adaptive_beta's α this iteration "
                  "(< 0: μ trails π; empty when dual.adaptive_beta is off)",
+    "behavior_policy_std": "Dual TRPO: policy_std of the exploration policy μ (differs from π's under "
+                           "dual.sync_log_std: false)",
     "nonfinite_frames": "transitions of this batch with a NaN / inf observation, reward or action, each "
                         "non-finite value counted once; they are left out of every loss "
                         "(train.nonfinite, curiosity_rl.training.nonfinite)",
@@ -122,7 +124,7 @@ def metric_columns(algorithm: str) -> list[str]:
         columns += ["target_max_kl", "behavior_divergence", "bonus_beta", "target_share", "train_return_target"]
     columns += ["nonfinite_frames"]
     if algorithm == "dual_trpo":
-        columns += ["train_return_behavior", "bonus_gap"]
+        columns += ["train_return_behavior", "bonus_gap", "behavior_policy_std"]
     return columns
 
 
@@ -224,6 +226,8 @@ def build_agent(cfg, env) -> Agent:
             sync_critic=dual.sync_critic,
             behavior_kl_coef=dual.behavior_kl_coef,
             ess_min=dual.ess_min,
+            target_entropy_coef=dual.target_entropy_coef,
+            sync_log_std=dual.sync_log_std,
             **trust_region,
         )
         loss.set_keys(total_reward=rewards.critic, reward=rewards.target_critic)

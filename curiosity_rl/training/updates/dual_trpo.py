@@ -125,6 +125,7 @@ class DualTRPOAgent(Agent):
             target_value_loss=target_value_loss,
             target_explained_variance=explained_target,
             policy_std=policy_std(self.policy),
+            behavior_policy_std=policy_std(loss.behavior_actor),
             target_max_kl=float(info["target_max_kl"]),
             behavior_divergence=divergence,
             bonus_beta=beta,
