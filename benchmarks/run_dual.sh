@@ -32,6 +32,14 @@ python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dua
 python benchmarks/learning.py --tag 1M_final --seeds 0 1 2 3 4 --set eval.final_episodes=10 \
   --configs trpo_hopper dual_hopper trpo_walker dual_walker trpo_halfcheetah dual_halfcheetah trpo_humanoid dual_humanoid
 # 4. Bonus robustness: the chosen Dual and TRPO-EXP NRND at novelty.beta 0.1, 1, 5 on Walker2d, seeds 0-2.
+#    Dual at beta 0.1 (its default) is step 3's dual_walker s0-2; TRPO-EXP NRND reruns at 0.1 on the
+#    new generic defaults (section 1's 1M runs had GAE lambda 0.98).
+python benchmarks/learning.py --tag 1M_beta0.1 --seeds 0 1 2 --set eval.final_episodes=10 novelty.beta=0.1 \
+  --configs trpo_nrnd_walker
+for beta in 1 5; do
+  python benchmarks/learning.py --tag 1M_beta$beta --seeds 0 1 2 --set eval.final_episodes=10 novelty.beta=$beta \
+    --configs dual_walker trpo_nrnd_walker
+done
 # 5. Sparse: TRPO, TRPO-EXP (RND), the chosen Dual on cartpole-swingup_sparse (ar4 configs), 3M frames,
 #    seeds 0-7 (TRPO-EXP 0-3); report.py --success cartpole-swingup_sparse=600;
 #    python -m curiosity_rl.experiments.collapse runs/bench/<tag>/* --min-best 600.
