@@ -1,0 +1,128 @@
+#!/usr/bin/env python
+"""Issue 16's dense benchmark: TRPO against the shipped Dual TRPO, task by task, and the goal.
+
+    python benchmarks/dual_final.py [--tag 1M_final] [--out benchmarks/results/dual_final.md]
+
+Reads the per-run JSON of ``benchmarks/learning.py --tag 1M_final`` (``trpo_<task>_s<seed>`` and
+``dual_<task>_s<seed>``; ``run_dual.sh`` step 3) and, per task, compares the two on the seeds
+both have finished:
+
+* the final deterministic return (``eval.final_episodes`` = 10 episodes) per seed, its mean, and
+  Dual's mean against TRPO's (the goal: >= TRPO's - 5% on every task);
+* the mean of each seed's last five evaluations (the last 250k frames), because one evaluation
+  of a Hopper policy swings by thousands;
+* the aggregate: the interquartile mean (IQM) of the final returns, each divided by TRPO's mean
+  final return on its task (so TRPO's own IQM is near 1), with a 95% stratified-bootstrap CI
+  (rliable, as ``scripts/report.py``; the goal: Dual's IQM >= TRPO's). Only seeds finished by
+  both algorithms on every task enter it.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+LEARNING = ROOT / "benchmarks" / "results" / "learning"
+TASKS = ("hopper", "walker", "halfcheetah", "humanoid")
+TOLERANCE = 0.05  # the goal: Dual's mean final return >= TRPO's - 5%
+
+
+def load(folder: Path, stem: str) -> dict[int, dict]:
+    """seed -> the run's JSON, for ``<stem>_s<seed>.json`` in ``folder``."""
+    out = {}
+    for path in sorted(folder.glob(f"{stem}_s*.json")):
+        seed = path.stem.rsplit("_s", 1)[1]
+        if seed.isdigit():
+            out[int(seed)] = json.loads(path.read_text())
+    return out
+
+
+def final(record: dict) -> float:
+    return float(record["summary"]["final_eval_return_mean"])
+
+
+def last5(record: dict) -> float:
+    return statistics.mean(p["eval_return"] for p in record["eval_curve"][-5:])
+
+
+def iqm_ci(scores: np.ndarray, reps: int = 20_000, seed: int = 0) -> tuple[float, float, float]:
+    """IQM and 95% stratified-bootstrap CI of ``scores`` (runs, tasks), rliable's estimator."""
+    import warnings
+
+    from rliable import library as rly
+    from rliable import metrics
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)
+        point, ci = rly.get_interval_estimates({"x": scores}, lambda x: np.array([metrics.aggregate_iqm(x)]),
+                                               reps=reps, random_state=np.random.RandomState(seed))
+    return float(point["x"][0]), float(ci["x"][0, 0]), float(ci["x"][1, 0])
+
+
+def build(tag: str, reps: int = 20_000) -> tuple[str, dict]:
+    folder = LEARNING / tag
+    lines = ["| task | seeds | TRPO final per seed | Dual final per seed | TRPO mean | Dual mean | Dual vs TRPO "
+             "| goal (>= -5%) | last-5 TRPO | last-5 Dual | last-5 vs TRPO |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    result: dict = {"tag": tag, "tasks": {}}
+    shared_seeds = None
+    for task in TASKS:
+        trpo, dual = load(folder, f"trpo_{task}"), load(folder, f"dual_{task}")
+        seeds = sorted(set(trpo) & set(dual))
+        if not seeds:
+            continue
+        shared_seeds = set(seeds) if shared_seeds is None else shared_seeds & set(seeds)
+        t, d = [final(trpo[s]) for s in seeds], [final(dual[s]) for s in seeds]
+        t5, d5 = [last5(trpo[s]) for s in seeds], [last5(dual[s]) for s in seeds]
+        ratio, ratio5 = statistics.mean(d) / statistics.mean(t) - 1, statistics.mean(d5) / statistics.mean(t5) - 1
+        met = ratio >= -TOLERANCE
+        result["tasks"][task] = {"seeds": seeds, "trpo": t, "dual": d, "trpo_last5": t5, "dual_last5": d5,
+                                 "ratio": ratio, "ratio_last5": ratio5, "goal_met": met}
+        lines.append(
+            f"| {task} | {','.join(map(str, seeds))} | {', '.join(f'{v:.0f}' for v in t)} | "
+            f"{', '.join(f'{v:.0f}' for v in d)} | {statistics.mean(t):.0f} | {statistics.mean(d):.0f} | "
+            f"{ratio:+.1%} | {'yes' if met else 'no'} | {statistics.mean(t5):.0f} | {statistics.mean(d5):.0f} | "
+            f"{ratio5:+.1%} |")
+    text = "\n".join(lines)
+    tasks = list(result["tasks"])
+    if tasks and shared_seeds:
+        seeds = sorted(shared_seeds)
+        scale = {task: statistics.mean(final(load(folder, f"trpo_{task}")[s]) for s in seeds) for task in tasks}
+        agg = {}
+        for algo in ("trpo", "dual"):
+            runs = {task: load(folder, f"{algo}_{task}") for task in tasks}
+            scores = np.array([[final(runs[task][s]) / scale[task] for task in tasks] for s in seeds])
+            agg[algo] = iqm_ci(scores, reps)
+        result["aggregate"] = {"tasks": tasks, "seeds": seeds, **{k: list(v) for k, v in agg.items()},
+                               "goal_met": agg["dual"][0] >= agg["trpo"][0]}
+        text += ("\n\nAggregate over " + ", ".join(tasks) + f" (seeds {','.join(map(str, seeds))}; final returns "
+                 "divided by TRPO's mean on the task): IQM TRPO "
+                 f"{agg['trpo'][0]:.2f} [{agg['trpo'][1]:.2f}, {agg['trpo'][2]:.2f}], Dual TRPO "
+                 f"{agg['dual'][0]:.2f} [{agg['dual'][1]:.2f}, {agg['dual'][2]:.2f}] (95% CIs)")
+    return text, result
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--tag", default="1M_final")
+    parser.add_argument("--out", type=Path, help="write the table here (and the numbers beside it as .json)")
+    parser.add_argument("--reps", type=int, default=20_000, help="bootstrap resamples")
+    args = parser.parse_args(argv)
+    text, result = build(args.tag, args.reps)
+    if not result["tasks"]:
+        print(f"no finished TRPO/Dual pairs under {LEARNING / args.tag}", file=sys.stderr)
+        return 1
+    print(text)
+    if args.out:
+        args.out.write_text(text + "\n")
+        args.out.with_suffix(".json").write_text(json.dumps(result, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
