@@ -43,3 +43,16 @@ done
 # 5. Sparse: TRPO, TRPO-EXP (RND), the chosen Dual on cartpole-swingup_sparse (ar4 configs), 3M frames,
 #    seeds 0-7 (TRPO-EXP 0-3); report.py --success cartpole-swingup_sparse=600;
 #    python -m curiosity_rl.experiments.collapse runs/bench/<tag>/* --min-best 600.
+#    5a. the runs that do not depend on the Dual decision (about 15 min each solo):
+python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds 0 1 2 3 --set eval.final_episodes=10 \
+  --configs sparse/trpo_cartpole_ar4 sparse/trpo_rnd_cartpole_ar4
+#    5b. screen of the sparse Dual candidates, seeds 0-1: the shipped sparse config (the report's
+#        sync every 10), no scheduled sync (mu keeps what it found; section 3's collapse was a
+#        sync copying a broken target), and the ESS guard (that collapse had ESS 0.60):
+python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds 0 1 --set eval.final_episodes=10 \
+  --configs sparse/dual_cartpole_ar4
+python benchmarks/learning.py --tag sparse_ar4_3M_nosync --frames 3000000 --seeds 0 1 \
+  --set eval.final_episodes=10 dual.sync_every=null --configs sparse/dual_cartpole_ar4
+python benchmarks/learning.py --tag sparse_ar4_3M_ess --frames 3000000 --seeds 0 1 \
+  --set eval.final_episodes=10 dual.ess_min=0.9 --configs sparse/dual_cartpole_ar4
+#    5c. then the chosen one on seeds 0-7 and TRPO on seeds 4-7 (edit the config / tag first).
