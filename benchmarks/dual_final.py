@@ -27,19 +27,13 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-LEARNING = ROOT / "benchmarks" / "results" / "learning"
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from dual_screen import LEARNING  # noqa: E402
+from dual_screen import runs as load  # noqa: E402  (seed -> run JSON for <stem>_s<seed>.json)
+
 TASKS = ("hopper", "walker", "halfcheetah", "humanoid")
 TOLERANCE = 0.05  # the goal: Dual's mean final return >= TRPO's - 5%
-
-
-def load(folder: Path, stem: str) -> dict[int, dict]:
-    """seed -> the run's JSON, for ``<stem>_s<seed>.json`` in ``folder``."""
-    out = {}
-    for path in sorted(folder.glob(f"{stem}_s*.json")):
-        seed = path.stem.rsplit("_s", 1)[1]
-        if seed.isdigit():
-            out[int(seed)] = json.loads(path.read_text())
-    return out
 
 
 def final(record: dict) -> float:
