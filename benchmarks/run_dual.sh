@@ -31,28 +31,31 @@ python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dua
 #    compares every config side by side. Then: python scripts/report.py runs/bench/1M_final
 python benchmarks/learning.py --tag 1M_final --seeds 0 1 2 3 4 --set eval.final_episodes=10 \
   --configs trpo_hopper dual_hopper trpo_walker dual_walker trpo_halfcheetah dual_halfcheetah trpo_humanoid dual_humanoid
+# From step 4 on every run also evaluates an EMA of the evaluated policy's weights (eval.average_decay
+# 0.9, on the same starting states; eval_return_avg, final_avg_* in summary.json): a free paired
+# screen of weight averaging against final-iterate dips. Training is unchanged by it.
 # 4. Bonus robustness: the chosen Dual and TRPO-EXP NRND at novelty.beta 0.1, 1, 5 on Walker2d, seeds 0-2.
 #    Dual at beta 0.1 (its default) is step 3's dual_walker s0-2; TRPO-EXP NRND reruns at 0.1 on the
 #    new generic defaults (section 1's 1M runs had GAE lambda 0.98).
-python benchmarks/learning.py --tag 1M_beta0.1 --seeds 0 1 2 --set eval.final_episodes=10 novelty.beta=0.1 \
+python benchmarks/learning.py --tag 1M_beta0.1 --seeds 0 1 2 --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=0.1 \
   --configs trpo_nrnd_walker
 for beta in 1 5; do
-  python benchmarks/learning.py --tag 1M_beta$beta --seeds 0 1 2 --set eval.final_episodes=10 novelty.beta=$beta \
+  python benchmarks/learning.py --tag 1M_beta$beta --seeds 0 1 2 --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=$beta \
     --configs dual_walker trpo_nrnd_walker
 done
 # 5. Sparse: TRPO, TRPO-EXP (RND), the chosen Dual on cartpole-swingup_sparse (ar4 configs), 3M frames,
 #    seeds 0-7 (TRPO-EXP 0-3); report.py --success cartpole-swingup_sparse=600;
 #    python -m curiosity_rl.experiments.collapse runs/bench/<tag>/* --min-best 600.
 #    5a. the runs that do not depend on the Dual decision (about 15 min each solo):
-python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds 0 1 2 3 --set eval.final_episodes=10 \
+python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds 0 1 2 3 --set eval.final_episodes=10 eval.average_decay=0.9 \
   --configs sparse/trpo_cartpole_ar4 sparse/trpo_rnd_cartpole_ar4
 #    5b. screen of the sparse Dual candidates, seeds 0-1: the shipped sparse config (the report's
 #        sync every 10), no scheduled sync (mu keeps what it found; section 3's collapse was a
 #        sync copying a broken target), and the ESS guard (that collapse had ESS 0.60):
-python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds 0 1 --set eval.final_episodes=10 \
+python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds 0 1 --set eval.final_episodes=10 eval.average_decay=0.9 \
   --configs sparse/dual_cartpole_ar4
 python benchmarks/learning.py --tag sparse_ar4_3M_nosync --frames 3000000 --seeds 0 1 \
-  --set eval.final_episodes=10 dual.sync_every=null --configs sparse/dual_cartpole_ar4
+  --set eval.final_episodes=10 eval.average_decay=0.9 dual.sync_every=null --configs sparse/dual_cartpole_ar4
 python benchmarks/learning.py --tag sparse_ar4_3M_ess --frames 3000000 --seeds 0 1 \
-  --set eval.final_episodes=10 dual.ess_min=0.9 --configs sparse/dual_cartpole_ar4
+  --set eval.final_episodes=10 eval.average_decay=0.9 dual.ess_min=0.9 --configs sparse/dual_cartpole_ar4
 #    5c. then the chosen one on seeds 0-7 and TRPO on seeds 4-7 (edit the config / tag first).

@@ -9,6 +9,7 @@ from curiosity_rl.training.config import load_config
 ALGORITHMS = ["trpo", "ppo", "trpo_exp", "dual_trpo"]
 LOOP_COLUMNS = {"iteration", "frames", "wall_time_s", "fps", "rss_mb", "train_return", "train_episodes",
                 "eval_return", "eval_return_std"}
+LATE_LOOP_COLUMNS = {"eval_return_avg"}  # written by the loop too, appended after the agents' columns
 # the columns before issue 13: their names and order must stay, new ones come after
 OLD_TAIL = {
     "trpo": ["kl", "surrogate_improvement", "line_search_steps", "accepted", "value_loss", "explained_variance",
@@ -30,6 +31,7 @@ def test_columns_are_documented_and_only_appended(algorithm):
     old = len(LOOP_COLUMNS) + len(OLD_TAIL[algorithm])
     assert columns[:old] == [c for c in columns if c in LOOP_COLUMNS] + OLD_TAIL[algorithm]
     assert "policy_std" in columns[old:] and ("step_norm" in columns[old:]) == (algorithm != "ppo")
+    assert columns[-1] == "eval_return_avg"
 
 
 @pytest.mark.parametrize("algorithm, intrinsic_critic, expected", [
@@ -59,7 +61,7 @@ def test_one_update_returns_its_columns(algorithm, intrinsic_critic):
         batch = env.rollout(64, agent.collect_policy, break_when_any_done=False)
     env.close()
     row = agent.update(batch, iteration=cfg.novelty.update_every)  # the novelty model trains
-    assert set(row) == set(metric_columns(algorithm)) - LOOP_COLUMNS
+    assert set(row) == set(metric_columns(algorithm)) - LOOP_COLUMNS - LATE_LOOP_COLUMNS
     assert all(isinstance(v, (int, float)) for v in row.values())
     # value_loss is the full-batch loss of the policy's critic after the fit
     critic_loss = agent._critic_loss if algorithm == "ppo" else (

@@ -1,7 +1,9 @@
-"""Networks: the Gaussian policy, the value network, running statistics, novelty models."""
+"""Networks: the Gaussian policy, the value network, running statistics, novelty models, the
+policy average."""
 from curiosity_rl.modules.actor_critic import GaussianPolicyNet, make_gaussian_actor, make_value_network
 from curiosity_rl.modules.novelty import AutoencoderNovelty, NoveltyModel, RNDNovelty
 from curiosity_rl.modules.mixed_policy import MixedCollectionPolicy
+from curiosity_rl.modules.policy_average import PolicyAverage
 from curiosity_rl.modules.running_stats import RunningMeanStd
 
 __all__ = [
@@ -13,4 +15,5 @@ __all__ = [
     "AutoencoderNovelty",
     "RNDNovelty",
     "MixedCollectionPolicy",
+    "PolicyAverage",
 ]

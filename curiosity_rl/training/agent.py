@@ -91,6 +91,8 @@ COLUMNS: dict[str, str] = {
                  "(< 0: μ trails π; empty when dual.adaptive_beta is off)",
     "behavior_policy_std": "Dual TRPO: policy_std of the exploration policy μ (differs from π's under "
                            "dual.sync_log_std: false)",
+    "eval_return_avg": "mean deterministic extrinsic return of the policy average (eval.average_decay), on the "
+                       "same starting states as eval_return (empty when off)",
     "nonfinite_frames": "transitions of this batch with a NaN / inf observation, reward or action, each "
                         "non-finite value counted once; they are left out of every loss "
                         "(train.nonfinite, curiosity_rl.training.nonfinite)",
@@ -125,6 +127,7 @@ def metric_columns(algorithm: str) -> list[str]:
     columns += ["nonfinite_frames"]
     if algorithm == "dual_trpo":
         columns += ["train_return_behavior", "bonus_gap", "behavior_policy_std"]
+    columns += ["eval_return_avg"]
     return columns
 
 

@@ -260,6 +260,11 @@ class EvalConfig:
     final_sampled: bool = _f(True, "after the final deterministic evaluation, run as many episodes with "
                              "sampled actions (summary.json final_sampled_*): a brittle mean action shows as "
                              "a gap between the two")
+    average_decay: float | None = _f(None, "also evaluate an exponential moving average of the evaluated policy's "
+                                     "parameters, theta_avg <- decay*theta_avg + (1-decay)*theta after every update "
+                                     "(weight averaging, Nikishin et al. 2018), on the same episodes' starting "
+                                     "states: eval_return_avg in metrics.csv, final_avg_* in summary.json; training "
+                                     "never reads it; null = off", ge=0, lt=1)
 
 
 @dataclass

@@ -7,7 +7,7 @@ Run directory (``cfg.output_dir``):
 * ``checkpoints/last.pt``  written atomically every ``checkpoint.every_iterations`` and at the end;
 * ``summary.json``         at the end: algorithm, env, seed, frames, wall time, fps, the final
   evaluation on extrinsic reward (deterministic, ``eval.final_episodes`` episodes; and with
-  sampled actions, ``eval.final_sampled``);
+  sampled actions, ``eval.final_sampled``; and of the policy average, ``eval.average_decay``);
 * ``videos/``, ``tensorboard/``, ``wandb/``  with ``logger.video_every_frames`` / ``logger.backend``
   (:mod:`curiosity_rl.training.loggers`).
 """
@@ -24,6 +24,7 @@ from torchrl.collectors import Collector
 from tqdm import tqdm
 
 import curiosity_rl
+from curiosity_rl.modules import PolicyAverage
 from curiosity_rl.envs import get_obs_norm, get_reward_scale, make_env, make_eval_env
 from curiosity_rl.training.agent import Agent, build_agent, metric_columns
 from curiosity_rl.training.atomic import atomic_write_text
@@ -109,6 +110,9 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
     agent.nonfinite.mode = cfg.train.nonfinite  # NaN / inf transitions: skip or raise
     obs_norm = get_obs_norm(env)
     reward_scale = get_reward_scale(env)  # env.normalize_reward (fixed on resume)
+    # eval.average_decay: an EMA of the evaluated policy, evaluated beside it (never trained on)
+    average = None if cfg.eval.average_decay is None else PolicyAverage(agent.policy, cfg.eval.average_decay)
+    last_avg_eval: dict | None = None
     frames, wall_time, next_eval = 0, 0.0, cfg.eval.every_frames
     last_eval: dict | None = None
     if checkpoint is not None:
@@ -123,10 +127,16 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
                 if state is None:
                     raise KeyError("reward_scale (the checkpoint was written without env.normalize_reward)")
                 reward_scale.load_state_dict(state)
+            if average is not None:
+                state = checkpoint.get("policy_average")
+                if state is None:
+                    raise KeyError("policy_average (the checkpoint was written without eval.average_decay)")
+                average.load_state_dict(state)
         except (KeyError, RuntimeError, ValueError) as exc:
             raise CheckpointError(f"checkpoint {run_dir / CHECKPOINT} does not fit this config: {exc}") from None
         frames, wall_time = checkpoint["frames"], checkpoint["wall_time_s"]
         next_eval, last_eval = checkpoint["next_eval"], checkpoint["last_eval"]
+        last_avg_eval = checkpoint.get("last_avg_eval")
         set_rng_state(checkpoint["rng"])
 
     if checkpoint is None and cfg.novelty.warmup_frames > 0:
@@ -138,21 +148,27 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
                             keep_rows=None if checkpoint is None else iteration)
     eval_env = make_eval_env(cfg.env, seed=cfg.seed + EVAL_SEED_OFFSET,
                              obs_norm_state_dict=None if obs_norm is None else obs_norm.state_dict())
+    # the average acts on its own copy of the eval env, seeded alike: both policies meet the
+    # same starting states in every evaluation
+    avg_eval_env = None if average is None else make_eval_env(
+        cfg.env, seed=cfg.seed + EVAL_SEED_OFFSET, obs_norm_state_dict=None if obs_norm is None else obs_norm.state_dict())
     run_logger = RunLogger(cfg, run_dir, frames=frames)  # TensorBoard / W&B, videos (logger.*)
 
     final_episodes = cfg.eval.final_episodes or cfg.eval.episodes
 
-    def run_evaluation(episodes: int = cfg.eval.episodes, deterministic: bool = True) -> dict:
-        eval_norm = get_obs_norm(eval_env)
+    def run_evaluation(episodes: int = cfg.eval.episodes, deterministic: bool = True, averaged: bool = False) -> dict:
+        policy, on = (average.actor, avg_eval_env) if averaged else (agent.policy, eval_env)
+        eval_norm = get_obs_norm(on)
         if eval_norm is not None:
             eval_norm.load_state_dict(obs_norm.state_dict())  # frozen copy of the training statistics
-        return evaluate(agent.policy, eval_env, episodes, deterministic=deterministic)
+        return evaluate(policy, on, episodes, deterministic=deterministic)
 
     def write_checkpoint() -> None:
         save_checkpoint(run_dir / CHECKPOINT, {
             "algorithm": cfg.algorithm, "env": cfg.env.name, "config": config_to_dict(cfg),
             "frames": frames, "iteration": iteration, "wall_time_s": wall_time,
-            "next_eval": next_eval, "last_eval": last_eval,
+            "next_eval": next_eval, "last_eval": last_eval, "last_avg_eval": last_avg_eval,
+            "policy_average": None if average is None else average.state_dict(),
             "obs_norm": None if obs_norm is None else obs_norm.state_dict(),
             "reward_scale": None if reward_scale is None else reward_scale.state_dict(),
             "policy": agent.policy.state_dict(), "rng": rng_state(), **agent.state_dict(),
@@ -175,6 +191,8 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
             # ---- learn (advantages -> trust-region step(s) -> critic epochs [-> sync])
             iteration += 1
             row = agent.update(batch, iteration)
+            if average is not None:
+                average.update(agent.policy)
             batch_frames = batch.numel() * repeat  # simulator frames of this batch
             frames += batch_frames
             now = time.perf_counter()
@@ -184,8 +202,12 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
             row["train_return"], row["train_episodes"] = _finished_episode_return(batch)
             # ---- evaluate (deterministic target policy, extrinsic reward)
             if frames >= next_eval or iteration == total_iterations:
-                last_eval = run_evaluation(final_episodes if iteration == total_iterations else cfg.eval.episodes)
+                episodes = final_episodes if iteration == total_iterations else cfg.eval.episodes
+                last_eval = run_evaluation(episodes)
                 row["eval_return"], row["eval_return_std"] = last_eval["mean"], last_eval["std"]
+                if average is not None:
+                    last_avg_eval = run_evaluation(episodes, averaged=True)
+                    row["eval_return_avg"] = last_avg_eval["mean"]
                 while next_eval <= frames:
                     next_eval += cfg.eval.every_frames
             metrics.write(row)
@@ -201,6 +223,8 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
     progress.close()
     if last_eval is None:  # resumed a finished run without its evaluation: evaluate now
         last_eval = run_evaluation(final_episodes)
+    if average is not None and last_avg_eval is None:
+        last_avg_eval = run_evaluation(final_episodes, averaged=True)
     sampled = run_evaluation(len(last_eval["returns"]), deterministic=False) if cfg.eval.final_sampled else None
 
     summary = {
@@ -226,10 +250,19 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
             "final_sampled_returns": sampled["returns"],
             "final_sampled_lengths": sampled["lengths"],
         }),
+        **({} if average is None else {
+            "average_decay": average.decay,
+            "final_avg_eval_return_mean": last_avg_eval["mean"],
+            "final_avg_eval_return_std": last_avg_eval["std"],
+            "final_avg_eval_returns": last_avg_eval["returns"],
+            "final_avg_eval_lengths": last_avg_eval["lengths"],
+        }),
         "curiosity_rl_version": curiosity_rl.__version__,
     }
     atomic_write_text(run_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
     run_logger.close()
     env.close(raise_if_closed=False)  # a SerialEnv may already be shut by its collector
     eval_env.close()
+    if avg_eval_env is not None:
+        avg_eval_env.close()
     return TrainResult(agent.policy, agent, summary, run_dir)
