@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """Issue 16's dense benchmark: TRPO against the shipped Dual TRPO, task by task, and the goal.
 
-    python benchmarks/dual_final.py [--tag 1M_final] [--out benchmarks/results/dual_final.md]
+    python benchmarks/dual_final.py [--tag 1M_final] [--screen-tag 1M_final_screen] [--out benchmarks/results/dual_final.md]
 
 Reads the per-run JSON of ``benchmarks/learning.py --tag 1M_final`` (``trpo_<task>_s<seed>`` and
 ``dual_<task>_s<seed>``; ``run_dual.sh`` step 3) and, per task, compares the two on the seeds
@@ -15,6 +15,9 @@ both have finished:
   final return on its task (so TRPO's own IQM is near 1), with a 95% stratified-bootstrap CI
   (rliable, as ``scripts/report.py``; the goal: Dual's IQM >= TRPO's). Only seeds finished by
   both algorithms on every task enter it.
+
+With ``--screen-tag``, each mechanism screened on these defaults (``dual_<task>_<mechanism>``,
+configs/screen/) gets a row under its task, against the same TRPO runs on the seeds it shares.
 """
 from __future__ import annotations
 
@@ -58,30 +61,45 @@ def iqm_ci(scores: np.ndarray, reps: int = 20_000, seed: int = 0) -> tuple[float
     return float(point["x"][0]), float(ci["x"][0, 0]), float(ci["x"][1, 0])
 
 
-def build(tag: str, reps: int = 20_000) -> tuple[str, dict]:
+def build(tag: str, reps: int = 20_000, screen_tag: str | None = None) -> tuple[str, dict]:
     folder = LEARNING / tag
     lines = ["| task | seeds | TRPO final per seed | Dual final per seed | TRPO mean | Dual mean | Dual vs TRPO "
              "| goal (>= -5%) | last-5 TRPO | last-5 Dual | last-5 vs TRPO |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     result: dict = {"tag": tag, "tasks": {}}
     shared_seeds = None
+    screens = LEARNING / screen_tag if screen_tag else None
     for task in TASKS:
         trpo, dual = load(folder, f"trpo_{task}"), load(folder, f"dual_{task}")
         seeds = sorted(set(trpo) & set(dual))
         if not seeds:
             continue
         shared_seeds = set(seeds) if shared_seeds is None else shared_seeds & set(seeds)
-        t, d = [final(trpo[s]) for s in seeds], [final(dual[s]) for s in seeds]
-        t5, d5 = [last5(trpo[s]) for s in seeds], [last5(dual[s]) for s in seeds]
-        ratio, ratio5 = statistics.mean(d) / statistics.mean(t) - 1, statistics.mean(d5) / statistics.mean(t5) - 1
-        met = ratio >= -TOLERANCE
-        result["tasks"][task] = {"seeds": seeds, "trpo": t, "dual": d, "trpo_last5": t5, "dual_last5": d5,
-                                 "ratio": ratio, "ratio_last5": ratio5, "goal_met": met}
-        lines.append(
-            f"| {task} | {','.join(map(str, seeds))} | {', '.join(f'{v:.0f}' for v in t)} | "
-            f"{', '.join(f'{v:.0f}' for v in d)} | {statistics.mean(t):.0f} | {statistics.mean(d):.0f} | "
-            f"{ratio:+.1%} | {'yes' if met else 'no'} | {statistics.mean(t5):.0f} | {statistics.mean(d5):.0f} | "
-            f"{ratio5:+.1%} |")
+        variants = [("", dual, seeds)]
+        if screens is not None:
+            for mechanism in sorted({p.stem[len(f"dual_{task}_"):].rsplit("_s", 1)[0]
+                                     for p in screens.glob(f"dual_{task}_*_s*.json")}):
+                found = load(screens, f"dual_{task}_{mechanism}")
+                if set(found) & set(trpo):
+                    variants.append((mechanism, found, sorted(set(found) & set(trpo))))
+        for mechanism, runs, on in variants:
+            t, d = [final(trpo[s]) for s in on], [final(runs[s]) for s in on]
+            t5, d5 = [last5(trpo[s]) for s in on], [last5(runs[s]) for s in on]
+            ratio = statistics.mean(d) / statistics.mean(t) - 1
+            ratio5 = statistics.mean(d5) / statistics.mean(t5) - 1
+            met = ratio >= -TOLERANCE
+            entry = {"seeds": on, "trpo": t, "dual": d, "trpo_last5": t5, "dual_last5": d5, "ratio": ratio,
+                     "ratio_last5": ratio5, "goal_met": met}
+            if mechanism:
+                result.setdefault("screens", {})[f"{task}_{mechanism}"] = entry
+            else:
+                result["tasks"][task] = entry
+            name = task if not mechanism else f"{task}: {mechanism}"
+            lines.append(
+                f"| {name} | {','.join(map(str, on))} | {', '.join(f'{v:.0f}' for v in t)} | "
+                f"{', '.join(f'{v:.0f}' for v in d)} | {statistics.mean(t):.0f} | {statistics.mean(d):.0f} | "
+                f"{ratio:+.1%} | {'yes' if met else 'no'} | {statistics.mean(t5):.0f} | {statistics.mean(d5):.0f} | "
+                f"{ratio5:+.1%} |")
     text = "\n".join(lines)
     tasks = list(result["tasks"])
     if tasks and shared_seeds:
@@ -104,10 +122,11 @@ def build(tag: str, reps: int = 20_000) -> tuple[str, dict]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--tag", default="1M_final")
+    parser.add_argument("--screen-tag", help="also list the screened mechanisms of this tag (dual_<task>_<mech>)")
     parser.add_argument("--out", type=Path, help="write the table here (and the numbers beside it as .json)")
     parser.add_argument("--reps", type=int, default=20_000, help="bootstrap resamples")
     args = parser.parse_args(argv)
-    text, result = build(args.tag, args.reps)
+    text, result = build(args.tag, args.reps, args.screen_tag)
     if not result["tasks"]:
         print(f"no finished TRPO/Dual pairs under {LEARNING / args.tag}", file=sys.stderr)
         return 1
