@@ -37,9 +37,12 @@ from curiosity_rl.training.loop import CHECKPOINT, train  # noqa: E402
 
 
 def eval_curve(run_dir: Path) -> list[dict]:
+    """The evaluation rows of a run's metrics.csv; with ``eval.average_decay`` also the policy
+    average's return on the same starting states (``eval_return_avg``)."""
     with open(run_dir / "metrics.csv", newline="") as f:
         return [
-            {"frames": int(r["frames"]), "eval_return": float(r["eval_return"]), "wall_time_s": float(r["wall_time_s"])}
+            {"frames": int(r["frames"]), "eval_return": float(r["eval_return"]), "wall_time_s": float(r["wall_time_s"]),
+             **({"eval_return_avg": float(r["eval_return_avg"])} if r.get("eval_return_avg") else {})}
             for r in csv.DictReader(f)
             if r["eval_return"]
         ]
