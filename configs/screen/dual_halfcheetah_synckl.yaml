@@ -2,8 +2,8 @@
 # divergence bound, dual.sync_kl 0.01: also sync whenever the mean KL(pi || mu) on the batch
 # exceeds 0.01 (item 1 of the issue, never benchmarked on the dense tasks). In the 1M_final runs
 # KL(pi || mu) grows by about 0.004 per iteration after a sync on Humanoid and Hopper, 0.002 on
-# Walker2d and 0.0014 on HalfCheetah, and Dual's cost against TRPO grew in that order; the bound
-# syncs every ~3 iterations on the first two and every ~7 on HalfCheetah.
+# Walker2d and 0.0014 on HalfCheetah (seed 0); the bound syncs every ~3 iterations on the first two
+# and every ~7 on HalfCheetah.
 base: ../dual_halfcheetah.yaml
 dual:
   sync_kl: 0.01
