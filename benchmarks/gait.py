@@ -52,6 +52,17 @@ def halfcheetah_posture(run_dir: Path) -> tuple[float, float]:
     return float(td["next", "reward"].sum()), float((torch.cos(obs[:, 1]) < 0).float().mean())
 
 
+def _algo(config: str) -> str:
+    """The algorithm of a benchmark config (``trpo_hopper`` -> ``trpo``); a config outside
+    summarize.LABELS (e.g. ``screen/dual_hopper_synckl``) is its own row."""
+    algo = split(config)[0]
+    return algo if algo in LABELS else config
+
+
+def _order(algo: str) -> tuple:
+    return (list(LABELS).index(algo), "") if algo in LABELS else (len(LABELS), algo)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("tag", help="runs/bench/<tag> and benchmarks/results/learning/<tag>")
@@ -82,31 +93,31 @@ def main() -> int:
     groups = defaultdict(list)
     for r in records:
         if r["env"] in HEALTHY_REWARD:
-            groups[split(r["config"])].append(r)
+            groups[(_algo(r["config"]), r["env"])].append(r)
     print("| task | algorithm | seeds | episode length (median) | forward speed m/s (median; per seed) | lazy seeds |")
     print("| --- | --- | --- | --- | --- | --- |")
-    for (algo, task), rs in sorted(groups.items(), key=lambda kv: (kv[0][1], list(LABELS).index(kv[0][0]))):
+    for (algo, task), rs in sorted(groups.items(), key=lambda kv: (kv[0][1], _order(kv[0][0]))):
         per_seed = [statistics.mean(r["forward_speed"]) for r in rs]
         lengths = [statistics.mean(r["lengths"]) for r in rs]
         lazy = sum(1 for s, n in zip(per_seed, lengths) if s < LAZY_SPEED and n >= 999)
-        print(f"| {rs[0]['env']} | {LABELS[algo]} | {','.join(str(r['seed']) for r in rs)} | "
+        print(f"| {rs[0]['env']} | {LABELS.get(algo, algo)} | {','.join(str(r['seed']) for r in rs)} | "
               f"{statistics.median(lengths):.0f} | {statistics.median(per_seed):.2f} "
               f"({', '.join(f'{s:.2f}' for s in per_seed)}) | {lazy} of {len(rs)} |")
     cheetah = defaultdict(list)
     for r in records:
         if r["env"] == HALFCHEETAH:
-            cheetah[split(r["config"])[0]].append(r)
+            cheetah[_algo(r["config"])].append(r)
     if cheetah:
         print()
         print("| task | algorithm | seeds | final return per seed | share of steps upside down per seed | seeds on their back |")
         print("| --- | --- | --- | --- | --- | --- |")
-        for algo in [a for a in LABELS if a in cheetah]:
+        for algo in sorted(cheetah, key=_order):
             rs = cheetah[algo]
             seeds = ",".join(str(r["seed"]) for r in rs)
             finals = ", ".join(format(r["final_eval_return"], ".0f") for r in rs)
             shares = ", ".join(format(r["upside_down_fraction"], ".2f") for r in rs)
             flipped = sum(r["upside_down_fraction"] > 0.5 for r in rs)
-            print(f"| {HALFCHEETAH} | {LABELS[algo]} | {seeds} | {finals} | {shares} | {flipped} of {len(rs)} |")
+            print(f"| {HALFCHEETAH} | {LABELS.get(algo, algo)} | {seeds} | {finals} | {shares} | {flipped} of {len(rs)} |")
     print(f"wrote {out.relative_to(ROOT)}", file=sys.stderr)
     return 0
 
