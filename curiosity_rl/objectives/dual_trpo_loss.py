@@ -346,23 +346,24 @@ class DualTRPOLoss(LossModule):
         return self._divergence_fn(tensordict)()
 
     def _divergence_penalty(self, tensordict: TensorDictBase):
-        """λ·KL(μ_θ ‖ π_θ̃) as a function of μ's current parameters, for μ's line search."""
+        """λ·KL(μ_θ ‖ π_θ̃) as a function of μ's current distribution on the batch's states (π's
+        computed once, held fixed), for μ's line search."""
         if self.behavior_kl_coef == 0:
             return None
-        divergence = self._divergence_fn(tensordict)
-        return lambda: self.behavior_kl_coef * divergence()
+        with torch.no_grad():
+            target_dist = self.target_loss.get_dist(tensordict.reshape(-1))
+        return lambda dist: self.behavior_kl_coef * kl_divergence(dist, target_dist).mean()
 
     def target_entropy(self, tensordict: TensorDictBase) -> torch.Tensor:
         """mean H(π_θ̃(·|s)) over the batch's states, differentiable w.r.t. π's parameters:
         the quantity ``target_entropy_coef`` penalises."""
         return self.target_loss.get_dist(tensordict.reshape(-1)).entropy().mean()
 
-    def _entropy_penalty(self, tensordict: TensorDictBase):
-        """c·mean H(π_θ̃) as a function of π's current parameters, for π's line search."""
+    def _entropy_penalty(self):
+        """c·mean H(π_θ̃) as a function of π's current distribution, for π's line search."""
         if self.target_entropy_coef == 0:
             return None
-        td = tensordict.reshape(-1)
-        return lambda: self.target_entropy_coef * self.target_entropy(td)
+        return lambda dist: self.target_entropy_coef * dist.entropy().mean()
 
     def trust_region_step(self, tensordict: TensorDictBase) -> TensorDictBase:
         """Both policy updates of one iteration, in place.
@@ -390,7 +391,7 @@ class DualTRPOLoss(LossModule):
         target_max_kl = self.target_loss.max_kl
         if self.ess_min is not None and float(ess) < self.ess_min:
             target_max_kl *= float(ess) / self.ess_min
-        target = self.target_loss.trust_region_step(tensordict, penalty_fn=self._entropy_penalty(tensordict),
+        target = self.target_loss.trust_region_step(tensordict, penalty_fn=self._entropy_penalty(),
                                                     max_kl=target_max_kl)
         out = TensorDict(
             is_ratio_mean=weights.mean(),

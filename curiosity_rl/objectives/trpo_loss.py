@@ -271,7 +271,7 @@ class TRPOLoss(LossModule):
         self,
         tensordict: TensorDictBase,
         *,
-        penalty_fn: Callable[[], torch.Tensor] | None = None,
+        penalty_fn: Callable[[torch.distributions.Distribution], torch.Tensor] | None = None,
         max_kl: float | None = None,
     ) -> TensorDictBase:
         """One natural-gradient update of the actor, in place (Algorithm 1 lines 7-9).
@@ -285,9 +285,11 @@ class TRPOLoss(LossModule):
         Args:
             tensordict: a batch of any shape ([T], [envs, T], ...) holding the actor's
                 inputs, ``action``, ``sample_log_prob`` and ``advantage``.
-            penalty_fn: optional differentiable scalar of the actor's current parameters,
-                subtracted from the surrogate: the step maximises L(θ) - penalty(θ) in the
-                same trust region (Dual TRPO's divergence penalty on μ uses it).
+            penalty_fn: optional map from the actor's current distribution on the batch's
+                states (the one the surrogate is computed from, so the actor runs once per
+                evaluation) to a differentiable scalar, subtracted from the surrogate: the step
+                maximises L(θ) - penalty(π_θ) in the same trust region (Dual TRPO's divergence
+                penalty on μ and entropy penalty on π use it).
             max_kl: this step's trust-region radius δ instead of ``self.max_kl`` (Dual
                 TRPO's effective-sample-size guard shrinks the target's step with it).
 
@@ -311,9 +313,10 @@ class TRPOLoss(LossModule):
             td_fvp, old_dist_fvp = td, old_dist
 
         def surrogate_fn() -> torch.Tensor:
-            log_prob = self._log_prob(self.get_dist(td), td)
-            surrogate = importance_weighted_surrogate(log_prob, behavior_log_prob, advantage, self.is_clip)
-            return surrogate if penalty_fn is None else surrogate - penalty_fn()
+            dist = self.get_dist(td)
+            surrogate = importance_weighted_surrogate(self._log_prob(dist, td), behavior_log_prob, advantage,
+                                                      self.is_clip)
+            return surrogate if penalty_fn is None else surrogate - penalty_fn(dist)
 
         def kl_fn() -> torch.Tensor:
             return kl_divergence(old_dist, self.get_dist(td)).mean()

@@ -146,12 +146,14 @@ def train(cfg: Config, resume: bool = False) -> TrainResult:
     save_config(cfg, run_dir / "config.yaml")
     metrics = MetricsWriter(run_dir / "metrics.csv", metric_columns(cfg.algorithm),
                             keep_rows=None if checkpoint is None else iteration)
-    eval_env = make_eval_env(cfg.env, seed=cfg.seed + EVAL_SEED_OFFSET,
+    def new_eval_env():
+        return make_eval_env(cfg.env, seed=cfg.seed + EVAL_SEED_OFFSET,
                              obs_norm_state_dict=None if obs_norm is None else obs_norm.state_dict())
+
+    eval_env = new_eval_env()
     # the average acts on its own copy of the eval env, seeded alike: both policies meet the
     # same starting states in every evaluation
-    avg_eval_env = None if average is None else make_eval_env(
-        cfg.env, seed=cfg.seed + EVAL_SEED_OFFSET, obs_norm_state_dict=None if obs_norm is None else obs_norm.state_dict())
+    avg_eval_env = None if average is None else new_eval_env()
     run_logger = RunLogger(cfg, run_dir, frames=frames)  # TensorBoard / W&B, videos (logger.*)
 
     final_episodes = cfg.eval.final_episodes or cfg.eval.episodes
