@@ -1,4 +1,5 @@
 """Every shipped config loads, validates, and says what its name promises."""
+import dataclasses
 from pathlib import Path
 
 import pytest
@@ -45,13 +46,16 @@ def test_sparse_configs_load(path):
 
 @pytest.mark.parametrize("path", sorted((CONFIGS[0].parent / "screen").glob("*.yaml")), ids=lambda p: p.stem)
 def test_screen_configs_change_one_dual_group_over_their_task_config(path):
-    """configs/screen/: the shipped Dual TRPO config of the task with only `dual.*` changed, and
-    each a mechanism on top of the report's algorithm (`dual.variant=report`)."""
+    """configs/screen/: the shipped Dual TRPO config of the task with only `dual.*` or the bonus's
+    weight (`novelty.beta`, `novelty.beta_decay_frames`) changed, and each a mechanism on top of
+    the report's algorithm (`dual.variant=report`)."""
     cfg = load_config(str(path), [])
     task = path.stem.split("_")[1]
     shipped = load_config(str(CONFIGS[0].parent / f"dual_{task}.yaml"), [])
     report = load_config(str(CONFIGS[0].parent / f"dual_{task}.yaml"), ["dual.variant=report"])
     assert cfg.algorithm == "dual_trpo" and cfg.env.name == shipped.env.name
     assert cfg.dual != report.dual
-    for group in ("env", "collector", "model", "trpo", "value", "novelty", "eval"):
+    for group in ("env", "collector", "model", "trpo", "value", "eval"):
         assert getattr(cfg, group) == getattr(shipped, group), group
+    weight = {"beta": shipped.novelty.beta, "beta_decay_frames": shipped.novelty.beta_decay_frames}
+    assert dataclasses.replace(cfg.novelty, **weight) == shipped.novelty

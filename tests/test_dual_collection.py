@@ -235,3 +235,34 @@ def test_target_entropy_penalty_and_noise_keeping_sync_in_a_real_dm_control_run(
     assert all(m > p for m, p in zip(mu["penalty"], pi["penalty"]))  # μ keeps its own, larger noise
     with pytest.raises(ConfigError, match="dual.target_entropy_coef"):
         load_config(str(ROOT / "configs" / "dual_hopper.yaml"), ["dual.target_entropy_coef=-1"])
+
+
+def test_annealed_bonus_weight_follows_its_schedule_in_real_runs_and_reaches_trpo(tmp_path):
+    """``novelty.beta_decay_frames``: β·max(0, 1 - f/F) by the batch's first frame f, in TRPO-EXP
+    and Dual TRPO runs on Hopper-v5; once β is 0 the combined reward is the extrinsic one, and
+    after the next sync μ and π of Dual TRPO stay close (KL(π‖μ) falls by over 20x)."""
+    from curiosity_rl.training.config import ConfigError, load_config
+    from curiosity_rl.training.loop import train
+    from test_train_pipeline import ROOT, read_metrics
+
+    common = ["env.num_envs=2", "collector.frames_per_batch=256", "collector.total_frames=1536",
+              "eval.episodes=1", "eval.every_frames=1536", "eval.final_sampled=false", "logger.progress_bar=false",
+              "value.epochs=1", "novelty.beta=0.5", "novelty.beta_decay_frames=768"]
+    expected = [0.5, 0.5 * (1 - 256 / 768), 0.5 * (1 - 512 / 768), 0.0, 0.0, 0.0]
+    for config, extra in (("trpo_nrnd_hopper", []), ("dual_hopper", ["dual.sync_every=3"])):
+        out = tmp_path / config
+        train(load_config(str(ROOT / "configs" / f"{config}.yaml"), common + extra + [f"output_dir={out}"]))
+        rows = read_metrics(out)
+        assert [float(r["bonus_beta"]) for r in rows] == pytest.approx(expected)
+        assert float(rows[0]["train_return_intrinsic"] or 0) >= 0
+    # Dual: iteration 3 syncs (μ ← π); from iteration 4 on β = 0, so μ and π step on the same
+    # reward from the same actor: they part only by their critics (μ's learnt r + β·r_int)
+    kl = [float(r["kl_target_behavior"]) for r in rows]
+    assert kl[1] > 0 and max(kl[3:]) < kl[1] / 20
+    assert [int(r["synced"]) for r in rows] == [0, 0, 1, 0, 0, 1]
+    # not combinable with the adaptive weight, and the schedule has a positive length
+    with pytest.raises(ConfigError, match=r"^novelty.beta_decay_frames: a fixed schedule"):
+        load_config(str(ROOT / "configs" / "dual_hopper.yaml"), ["novelty.beta_decay_frames=1000",
+                                                                  "dual.adaptive_beta=true"])
+    with pytest.raises(ConfigError, match=r"^novelty.beta_decay_frames: must be >= 1"):
+        load_config(str(ROOT / "configs" / "dual_hopper.yaml"), ["novelty.beta_decay_frames=0"])

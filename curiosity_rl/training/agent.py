@@ -81,7 +81,8 @@ COLUMNS: dict[str, str] = {
     "target_max_kl": "Dual TRPO: trust-region radius of π's step (max_kl, or less under dual.ess_min)",
     "behavior_divergence": "Dual TRPO: mean KL(μ || π) before μ's step, which dual.behavior_kl_coef "
                            "penalises (empty when the coefficient is 0)",
-    "bonus_beta": "Dual TRPO: the β this batch's bonus was weighted with (dual.adaptive_beta moves it)",
+    "bonus_beta": "TRPO-EXP, Dual TRPO: the β this batch's bonus was weighted with (dual.adaptive_beta and "
+                  "novelty.beta_decay_frames move it)",
     "target_share": "Dual TRPO: share of this batch's frames collected by π (dual.target_share)",
     "train_return_target": "Dual TRPO: train_return of the episodes π collected (empty without "
                            "dual.target_share)",
@@ -128,6 +129,8 @@ def metric_columns(algorithm: str) -> list[str]:
     if algorithm == "dual_trpo":
         columns += ["train_return_behavior", "bonus_gap", "behavior_policy_std"]
     columns += ["eval_return_avg"]
+    if algorithm == "trpo_exp":
+        columns += ["bonus_beta"]  # Dual TRPO has it further up
     return columns
 
 

@@ -204,6 +204,9 @@ class NoveltyConfig:
                         "(false = non-episodic, Burda et al.)")
     warmup_frames: int = _f(0, "random-policy frames run before training to initialise the observation "
                             "statistics (env normaliser and novelty model); not counted in total_frames", ge=0)
+    beta_decay_frames: int | None = _f(None, "anneal the bonus: the batch collected from frame f on is weighted with "
+                                       "beta * max(0, 1 - f / beta_decay_frames), so beta reaches 0 at that frame "
+                                       "(trpo_exp, dual_trpo); null = a constant beta", ge=1)
 
 
 @dataclass
@@ -609,6 +612,9 @@ def _validate(cfg: Config, overrides: list[str] | tuple[str, ...] = ()) -> Confi
     if cfg.dual.adaptive_beta and cfg.dual.adaptive_beta_signal == "returns" and cfg.dual.target_share == 0:
         raise ConfigError("dual.adaptive_beta_signal: 'returns' compares mu's episodes with pi's and needs "
                           "dual.target_share > 0 (pi collecting on some env copies)")
+    if cfg.novelty.beta_decay_frames is not None and cfg.dual.adaptive_beta:
+        raise ConfigError("novelty.beta_decay_frames: a fixed schedule of beta cannot be combined with "
+                          "dual.adaptive_beta, which moves beta itself; drop one of the two")
     _check_env_name(cfg.env.backend, cfg.env.name)
     if not cfg.output_dir:
         cfg.output_dir = default_output_dir(cfg)

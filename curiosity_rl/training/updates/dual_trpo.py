@@ -61,17 +61,12 @@ class DualTRPOAgent(Agent):
         if self.bonus_weight is not None:  # a resumed run goes on with the β it had reached
             self._set_beta(self.bonus_weight.value)
 
-    def _set_beta(self, beta: float) -> None:
-        """The bonus weight of the next batch: r + β·r_int, or Â_ext + β·Â_int with V_int."""
-        self.novelty.transform.beta = beta
-        if self.intrinsic is not None:
-            self.intrinsic.beta = beta
-
     def update(self, batch: TensorDictBase, iteration: int) -> dict:
         loss, keys, intrinsic = self.loss, self.loss.tensor_keys, self.intrinsic
         behavior, target = loss.behavior_loss, loss.target_loss
         nonfinite = self.nonfinite
         batch, screened = nonfinite.screen(batch, iteration)  # NaN / inf transitions (train.nonfinite)
+        self._schedule_beta(iteration)  # novelty.beta_decay_frames
         row = self.novelty.annotate(batch)  # Alg. 4 lines 5-7: r_int and r + β·r_int
         row.update(screened)
         if self.novelty.due(iteration):  # line 8: train the novelty model

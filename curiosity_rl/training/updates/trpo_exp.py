@@ -36,6 +36,7 @@ class TRPOExpAgent(Agent):
     def update(self, batch: TensorDictBase, iteration: int) -> dict:
         loss, keys, intrinsic, nonfinite = self.loss, self.loss.tensor_keys, self.intrinsic, self.nonfinite
         batch, screened = nonfinite.screen(batch, iteration)  # NaN / inf transitions (train.nonfinite)
+        self._schedule_beta(iteration)  # novelty.beta_decay_frames
         row = self.novelty.annotate(batch)  # Alg. 3 lines 5-6: r_int and r + β·r_int
         row.update(screened)
         if self.novelty.due(iteration):  # line 7: train the novelty model
@@ -56,5 +57,6 @@ class TRPOExpAgent(Agent):
                    self.critic_minibatch_size)
         row.update(step_columns(info))
         row.update(value_loss=critic_value_loss(loss.loss_critic, batch), explained_variance=explained,
-                   entropy=float(info["entropy"]), policy_std=policy_std(self.policy))
+                   entropy=float(info["entropy"]), policy_std=policy_std(self.policy),
+                   bonus_beta=self.novelty.transform.beta)
         return row
