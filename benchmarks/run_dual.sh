@@ -31,6 +31,13 @@ python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dua
 #    compares every config side by side. Then: python scripts/report.py runs/bench/1M_final
 python benchmarks/learning.py --tag 1M_final --seeds 0 1 2 3 4 --set eval.final_episodes=10 \
   --configs trpo_hopper dual_hopper trpo_walker dual_walker trpo_halfcheetah dual_halfcheetah trpo_humanoid dual_humanoid
+# 3b. Screens against step 3's runs (same seeds; python benchmarks/dual_final.py --screen-tag 1M_final_screen):
+#     session 6, the divergence bound dual.sync_kl 0.01 on all four tasks; session 7, on Hopper, the
+#     smaller bonus (novelty.beta 0.01) and the bonus annealed to 0 by 500k frames.
+python benchmarks/learning.py --tag 1M_final_screen --seeds 0 1 2 --set eval.final_episodes=10 eval.average_decay=0.9 \
+  --configs screen/dual_hopper_synckl screen/dual_walker_synckl screen/dual_halfcheetah_synckl screen/dual_humanoid_synckl
+python benchmarks/learning.py --tag 1M_final_screen --seeds 0 1 2 --set eval.final_episodes=10 eval.average_decay=0.9 \
+  --configs screen/dual_hopper_decay screen/dual_hopper_beta001
 # From step 4 on every run also evaluates an EMA of the evaluated policy's weights (eval.average_decay
 # 0.9, on the same starting states; eval_return_avg, final_avg_* in summary.json): a free paired
 # screen of weight averaging against final-iterate dips. Training is unchanged by it.
