@@ -3,6 +3,7 @@
 # episode returns trail pi's by more than 5% (dual.adaptive_beta_signal: returns); actor-only sync.
 base: ../dual_halfcheetah.yaml
 dual:
+  sync_kl: null  # no divergence bound, as when this screen ran (configs/dual_base.yaml ships 0.01 since session 7)
   sync_critic: false
   target_share: 0.25
   adaptive_beta: true

@@ -2,5 +2,6 @@
 # sync and pi acting on 2 of the 8 env copies.
 base: ../dual_hopper.yaml
 dual:
+  sync_kl: null  # no divergence bound, as when this screen ran (configs/dual_base.yaml ships 0.01 since session 7)
   sync_critic: false
   target_share: 0.25

@@ -2,6 +2,7 @@
 # extrinsic advantages of mu's actions) needs a critic of pi's values, hence traced GAE with it.
 base: ../dual_hopper.yaml
 dual:
+  sync_kl: null  # no divergence bound, as when this screen ran (configs/dual_base.yaml ships 0.01 since session 7)
   sync_critic: true  # the report's sync, as when this screen ran (configs/dual_base.yaml now ships false)
   adaptive_beta: true
   target_value_estimator: traced_gae

@@ -2,6 +2,7 @@
 # for the target, actor-only sync, and the KL(mu || pi) penalty on mu's step.
 base: ../dual_hopper.yaml
 dual:
+  sync_kl: null  # no divergence bound, as when this screen ran (configs/dual_base.yaml ships 0.01 since session 7)
   target_value_estimator: traced_gae
   sync_critic: false
   behavior_kl_coef: 1.0

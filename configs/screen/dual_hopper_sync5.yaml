@@ -3,5 +3,6 @@
 # far the bonus may take mu from pi between syncs.
 base: ../dual_hopper.yaml
 dual:
+  sync_kl: null  # no divergence bound, as when this screen ran (configs/dual_base.yaml ships 0.01 since session 7)
   sync_critic: false
   sync_every: 5
