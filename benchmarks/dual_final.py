@@ -17,7 +17,8 @@ both have finished:
   both algorithms on every task enter it.
 
 With ``--screen-tag``, each mechanism screened on these defaults (``dual_<task>_<mechanism>``,
-configs/screen/) gets a row under its task, against the same TRPO runs on the seeds it shares.
+configs/screen/) gets a row under its task, against the same TRPO runs on the seeds it shares,
+and a mechanism screened on every task its own aggregate line (``aggregate_screens`` in the JSON).
 """
 from __future__ import annotations
 
@@ -103,19 +104,36 @@ def build(tag: str, reps: int = 20_000, screen_tag: str | None = None) -> tuple[
     text = "\n".join(lines)
     tasks = list(result["tasks"])
     if tasks and shared_seeds:
-        seeds = sorted(shared_seeds)
-        scale = {task: statistics.mean(final(load(folder, f"trpo_{task}")[s]) for s in seeds) for task in tasks}
-        agg = {}
-        for algo in ("trpo", "dual"):
-            runs = {task: load(folder, f"{algo}_{task}") for task in tasks}
-            scores = np.array([[final(runs[task][s]) / scale[task] for task in tasks] for s in seeds])
-            agg[algo] = iqm_ci(scores, reps)
-        result["aggregate"] = {"tasks": tasks, "seeds": seeds, **{k: list(v) for k, v in agg.items()},
-                               "goal_met": agg["dual"][0] >= agg["trpo"][0]}
-        text += ("\n\nAggregate over " + ", ".join(tasks) + f" (seeds {','.join(map(str, seeds))}; final returns "
-                 "divided by TRPO's mean on the task): IQM TRPO "
-                 f"{agg['trpo'][0]:.2f} [{agg['trpo'][1]:.2f}, {agg['trpo'][2]:.2f}], Dual TRPO "
-                 f"{agg['dual'][0]:.2f} [{agg['dual'][1]:.2f}, {agg['dual'][2]:.2f}] (95% CIs)")
+        # one IQM line per Dual variant run on every task: the base runs of --tag, and each
+        # screened mechanism of --screen-tag, each on the seeds it shares with TRPO on all tasks
+        trpo_runs = {task: load(folder, f"trpo_{task}") for task in tasks}
+        variants = [("", {task: load(folder, f"dual_{task}") for task in tasks})]
+        for key in sorted(result.get("screens", {})):
+            mechanism = key.split("_", 1)[1]
+            if all(f"{task}_{mechanism}" in result["screens"] for task in tasks) and \
+                    mechanism not in [m for m, _ in variants]:
+                variants.append((mechanism, {task: load(screens, f"dual_{task}_{mechanism}") for task in tasks}))
+        sentences = []
+        for mechanism, dual_runs in variants:
+            seeds = sorted(set.intersection(*(set(trpo_runs[t]) & set(dual_runs[t]) for t in tasks)))
+            if not seeds:
+                continue
+            scale = {task: statistics.mean(final(trpo_runs[task][s]) for s in seeds) for task in tasks}
+            agg = {algo: iqm_ci(np.array([[final(runs[task][s]) / scale[task] for task in tasks] for s in seeds]),
+                                reps)
+                   for algo, runs in (("trpo", trpo_runs), ("dual", dual_runs))}
+            entry = {"tasks": tasks, "seeds": seeds, **{k: list(v) for k, v in agg.items()},
+                     "goal_met": agg["dual"][0] >= agg["trpo"][0]}
+            if mechanism:
+                result.setdefault("aggregate_screens", {})[mechanism] = entry
+            else:
+                result["aggregate"] = entry
+            name = "Dual TRPO" if not mechanism else f"Dual TRPO {mechanism}"
+            sentences.append(
+                f"seeds {','.join(map(str, seeds))}: IQM TRPO {agg['trpo'][0]:.2f} [{agg['trpo'][1]:.2f}, "
+                f"{agg['trpo'][2]:.2f}], {name} {agg['dual'][0]:.2f} [{agg['dual'][1]:.2f}, {agg['dual'][2]:.2f}]")
+        text += ("\n\nAggregate over " + ", ".join(tasks) + " (final returns divided by TRPO's mean on the task "
+                 "over the same seeds; 95% CIs): " + "; ".join(sentences))
     return text, result
 
 
