@@ -29,12 +29,17 @@ python benchmarks/learning.py --tag 1M_screen --seeds 0 1 2 --configs screen/dua
 #    defaults (configs/base.yaml): TRPO and Dual TRPO on Hopper, Walker2d, HalfCheetah, Humanoid
 #    (v5), 1M frames, seeds 0-4, 10 final episodes; seeds outermost, so a partial campaign still
 #    compares every config side by side. Then: python scripts/report.py runs/bench/1M_final
+#    Session 7: TRPO on seeds 0-4; the session-6 Dual default (actor-only sync, no divergence bound,
+#    pinned by dual.sync_kl=null) stopped at seeds 0-2 when sync_kl 0.01 replaced it (step 3b).
 python benchmarks/learning.py --tag 1M_final --seeds 0 1 2 3 4 --set eval.final_episodes=10 \
-  --configs trpo_hopper dual_hopper trpo_walker dual_walker trpo_halfcheetah dual_halfcheetah trpo_humanoid dual_humanoid
+  --configs trpo_hopper trpo_walker trpo_halfcheetah trpo_humanoid
+python benchmarks/learning.py --tag 1M_final --seeds 0 1 2 --set eval.final_episodes=10 dual.sync_kl=null \
+  --configs dual_hopper dual_walker dual_halfcheetah dual_humanoid
 # 3b. Screens against step 3's runs (same seeds; python benchmarks/dual_final.py --screen-tag 1M_final_screen):
-#     session 6, the divergence bound dual.sync_kl 0.01 on all four tasks; session 7, on Hopper, the
+#     session 6, the divergence bound dual.sync_kl 0.01 on all four tasks (seeds 3-4 in session 7, when it
+#     became the default: its 5-seed dense benchmark); session 7, on Hopper, the
 #     smaller bonus (novelty.beta 0.01) and the bonus annealed to 0 by 500k frames.
-python benchmarks/learning.py --tag 1M_final_screen --seeds 0 1 2 --set eval.final_episodes=10 eval.average_decay=0.9 \
+python benchmarks/learning.py --tag 1M_final_screen --seeds 0 1 2 3 4 --set eval.final_episodes=10 eval.average_decay=0.9 \
   --configs screen/dual_hopper_synckl screen/dual_walker_synckl screen/dual_halfcheetah_synckl screen/dual_humanoid_synckl
 python benchmarks/learning.py --tag 1M_final_screen --seeds 0 1 2 --set eval.final_episodes=10 eval.average_decay=0.9 \
   --configs screen/dual_hopper_decay screen/dual_hopper_beta001
@@ -42,8 +47,9 @@ python benchmarks/learning.py --tag 1M_final_screen --seeds 0 1 2 --set eval.fin
 # 0.9, on the same starting states; eval_return_avg, final_avg_* in summary.json): a free paired
 # screen of weight averaging against final-iterate dips. Training is unchanged by it.
 # 4. Bonus robustness: the chosen Dual and TRPO-EXP NRND at novelty.beta 0.1, 1, 5 on Walker2d, seeds 0-2.
-#    Dual at beta 0.1 (its default) is step 3's dual_walker s0-2; TRPO-EXP NRND reruns at 0.1 on the
-#    new generic defaults (section 1's 1M runs had GAE lambda 0.98).
+#    Dual at beta 0.1 (its default) is step 3b's screen/dual_walker_synckl s0-2 (sync_kl 0.01 is the
+#    shipped default since session 7, so dual_walker at beta 1 and 5 below is the same config); TRPO-EXP
+#    NRND reruns at 0.1 on the new generic defaults (section 1's 1M runs had GAE lambda 0.98).
 python benchmarks/learning.py --tag 1M_beta0.1 --seeds 0 1 2 --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=0.1 \
   --configs trpo_nrnd_walker
 for beta in 1 5; do
