@@ -28,7 +28,8 @@ def runs(folder: Path, stem: str) -> dict[int, dict]:
     out = {}
     for path in sorted(folder.glob(f"{stem}_s*.json")):
         seed = path.stem.rsplit("_s", 1)[1]
-        if seed.isdigit():
+        # "dual_hopper_s*" also globs "dual_hopper_synckl_s0": keep the stem's own runs only
+        if seed.isdigit() and path.stem == f"{stem}_s{seed}":
             out[int(seed)] = json.loads(path.read_text())
     return out
 

@@ -1,0 +1,56 @@
+"""benchmarks/dual_final.py: issue 16's goal table and aggregate on hand-made run records."""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import dual_final  # noqa: E402
+import dual_screen  # noqa: E402
+
+TASKS = dual_final.TASKS
+
+
+def record(final: float, curve: list[float]) -> dict:
+    return {"summary": {"final_eval_return_mean": final}, "eval_curve": [{"eval_return": v} for v in curve]}
+
+
+def write(folder: Path, stem: str, seed: int, final: float, curve: list[float]) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / f"{stem}_s{seed}.json").write_text(json.dumps(record(final, curve)))
+
+
+def test_goal_table_ratios_last5_and_one_aggregate_per_variant(tmp_path, monkeypatch):
+    monkeypatch.setattr(dual_final, "LEARNING", tmp_path)
+    base, screen = tmp_path / "final", tmp_path / "screen"
+    for task in TASKS:
+        for seed in (0, 1, 2):
+            write(base, f"trpo_{task}", seed, 100.0 + seed, [90.0] * 5 + [100.0] * 5)
+            write(base, f"dual_{task}", seed, 96.0 + seed, [100.0] * 10)  # -4%: within the goal's 5%
+            write(screen, f"dual_{task}_bound", seed, 50.0, [50.0] * 6)
+    write(base, "trpo_hopper", 3, 500.0, [500.0] * 5)  # a seed Dual has not run: left out
+    text, result = dual_final.build("final", reps=200, screen_tag="screen")
+    hopper = result["tasks"]["hopper"]
+    assert hopper["seeds"] == [0, 1, 2] and hopper["trpo"] == [100.0, 101.0, 102.0]
+    assert hopper["ratio"] == pytest.approx(97 / 101 - 1) and hopper["goal_met"]
+    assert hopper["trpo_last5"] == [100.0] * 3 and hopper["ratio_last5"] == pytest.approx(0.0)
+    bound = result["screens"]["hopper_bound"]
+    assert bound["ratio"] == pytest.approx(50 / 101 - 1) and not bound["goal_met"]
+    # aggregates: scores divided by TRPO's mean on the same seeds, so TRPO's IQM is ~1
+    assert result["aggregate"]["seeds"] == [0, 1, 2]
+    assert result["aggregate"]["trpo"][0] == pytest.approx(1.0, abs=0.01)
+    assert result["aggregate"]["dual"][0] == pytest.approx(97 / 101, abs=0.01)
+    assert result["aggregate_screens"]["bound"]["dual"][0] == pytest.approx(50 / 101)
+    assert "| hopper: bound | 0,1,2 |" in text and "Dual TRPO bound 0.50" in text
+
+
+def test_a_stem_never_picks_up_a_screened_mechanism_that_starts_with_s(tmp_path):
+    write(tmp_path, "dual_hopper", 0, 1.0, [1.0])
+    write(tmp_path, "dual_hopper_synckl", 0, 2.0, [2.0])
+    assert dual_screen.runs(tmp_path, "dual_hopper")[0]["summary"]["final_eval_return_mean"] == 1.0
+    assert dual_screen.runs(tmp_path, "dual_hopper_synckl")[0]["summary"]["final_eval_return_mean"] == 2.0
