@@ -33,6 +33,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
+from curiosity_rl.experiments.report import _iqm_ci  # noqa: E402
 from dual_screen import LEARNING  # noqa: E402
 from dual_screen import runs as load  # noqa: E402  (seed -> run JSON for <stem>_s<seed>.json)
 
@@ -49,17 +50,8 @@ def last5(record: dict) -> float:
 
 
 def iqm_ci(scores: np.ndarray, reps: int = 20_000, seed: int = 0) -> tuple[float, float, float]:
-    """IQM and 95% stratified-bootstrap CI of ``scores`` (runs, tasks), rliable's estimator."""
-    import warnings
-
-    from rliable import library as rly
-    from rliable import metrics
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", FutureWarning)
-        point, ci = rly.get_interval_estimates({"x": scores}, lambda x: np.array([metrics.aggregate_iqm(x)]),
-                                               reps=reps, random_state=np.random.RandomState(seed))
-    return float(point["x"][0]), float(ci["x"][0, 0]), float(ci["x"][1, 0])
+    """IQM and 95% stratified-bootstrap CI of ``scores`` (runs, tasks): scripts/report.py's estimator."""
+    return _iqm_ci({"x": scores}, reps, seed)["x"]
 
 
 def build(tag: str, reps: int = 20_000, screen_tag: str | None = None) -> tuple[str, dict]:
@@ -68,14 +60,16 @@ def build(tag: str, reps: int = 20_000, screen_tag: str | None = None) -> tuple[
              "| goal (>= -5%) | last-5 TRPO | last-5 Dual | last-5 vs TRPO |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     result: dict = {"tag": tag, "tasks": {}}
-    shared_seeds = None
     screens = LEARNING / screen_tag if screen_tag else None
+    # the runs each Dual variant ("" = the base runs of --tag) has, by task: the aggregate reuses them
+    trpo_runs: dict[str, dict] = {}
+    dual_runs: dict[str, dict[str, dict]] = {"": {}}
     for task in TASKS:
         trpo, dual = load(folder, f"trpo_{task}"), load(folder, f"dual_{task}")
         seeds = sorted(set(trpo) & set(dual))
         if not seeds:
             continue
-        shared_seeds = set(seeds) if shared_seeds is None else shared_seeds & set(seeds)
+        trpo_runs[task], dual_runs[""][task] = trpo, dual
         variants = [("", dual, seeds)]
         if screens is not None:
             for mechanism in sorted({p.stem[len(f"dual_{task}_"):].rsplit("_s", 1)[0]
@@ -83,6 +77,7 @@ def build(tag: str, reps: int = 20_000, screen_tag: str | None = None) -> tuple[
                 found = load(screens, f"dual_{task}_{mechanism}")
                 if set(found) & set(trpo):
                     variants.append((mechanism, found, sorted(set(found) & set(trpo))))
+                    dual_runs.setdefault(mechanism, {})[task] = found
         for mechanism, runs, on in variants:
             t, d = [final(trpo[s]) for s in on], [final(runs[s]) for s in on]
             t5, d5 = [last5(trpo[s]) for s in on], [last5(runs[s]) for s in on]
@@ -103,25 +98,18 @@ def build(tag: str, reps: int = 20_000, screen_tag: str | None = None) -> tuple[
                 f"{ratio5:+.1%} |")
     text = "\n".join(lines)
     tasks = list(result["tasks"])
-    if tasks and shared_seeds:
-        # one IQM line per Dual variant run on every task: the base runs of --tag, and each
-        # screened mechanism of --screen-tag, each on the seeds it shares with TRPO on all tasks
-        trpo_runs = {task: load(folder, f"trpo_{task}") for task in tasks}
-        variants = [("", {task: load(folder, f"dual_{task}") for task in tasks})]
-        for key in sorted(result.get("screens", {})):
-            mechanism = key.split("_", 1)[1]
-            if all(f"{task}_{mechanism}" in result["screens"] for task in tasks) and \
-                    mechanism not in [m for m, _ in variants]:
-                variants.append((mechanism, {task: load(screens, f"dual_{task}_{mechanism}") for task in tasks}))
+    if tasks:
+        # one IQM line per Dual variant run on every task, on the seeds it shares with TRPO on all
+        variants = [(m, runs) for m, runs in dual_runs.items() if all(t in runs for t in tasks)]
         sentences = []
-        for mechanism, dual_runs in variants:
-            seeds = sorted(set.intersection(*(set(trpo_runs[t]) & set(dual_runs[t]) for t in tasks)))
+        for mechanism, runs_of in variants:
+            seeds = sorted(set.intersection(*(set(trpo_runs[t]) & set(runs_of[t]) for t in tasks)))
             if not seeds:
                 continue
             scale = {task: statistics.mean(final(trpo_runs[task][s]) for s in seeds) for task in tasks}
             agg = {algo: iqm_ci(np.array([[final(runs[task][s]) / scale[task] for task in tasks] for s in seeds]),
                                 reps)
-                   for algo, runs in (("trpo", trpo_runs), ("dual", dual_runs))}
+                   for algo, runs in (("trpo", trpo_runs), ("dual", runs_of))}
             entry = {"tasks": tasks, "seeds": seeds, **{k: list(v) for k, v in agg.items()},
                      "goal_met": agg["dual"][0] >= agg["trpo"][0]}
             if mechanism:

@@ -54,3 +54,17 @@ def test_a_stem_never_picks_up_a_screened_mechanism_that_starts_with_s(tmp_path)
     write(tmp_path, "dual_hopper_synckl", 0, 2.0, [2.0])
     assert dual_screen.runs(tmp_path, "dual_hopper")[0]["summary"]["final_eval_return_mean"] == 1.0
     assert dual_screen.runs(tmp_path, "dual_hopper_synckl")[0]["summary"]["final_eval_return_mean"] == 2.0
+
+
+def test_bootstrap_cis_are_reproducible_and_leave_numpy_global_rng_alone():
+    """rliable 1.2 resamples with np.random.choice, ignoring random_state: the CI must not
+    depend on, nor move, the caller's global numpy state."""
+    import numpy as np
+
+    scores = np.random.RandomState(1).rand(5, 4)
+    np.random.seed(123)
+    before = np.random.get_state()[1].copy()
+    first = dual_final.iqm_ci(scores, reps=500)
+    assert (np.random.get_state()[1] == before).all()
+    np.random.rand(7)  # another global state: the same CI
+    assert dual_final.iqm_ci(scores, reps=500) == first

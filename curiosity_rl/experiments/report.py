@@ -238,6 +238,22 @@ def _algo_order(labels) -> list[str]:
 
 
 # --------------------------------------------------------------------------- statistics
+class _seeded_numpy:
+    """rliable 1.2's StratifiedBootstrap draws its resamples from numpy's global RNG
+    (``np.random.choice``) and ignores ``random_state``; seed that RNG for the bootstrap
+    and restore the caller's state afterwards, so every CI is reproducible."""
+
+    def __init__(self, seed: int):
+        self.seed = seed
+
+    def __enter__(self):
+        self._state = np.random.get_state()
+        np.random.seed(self.seed)
+
+    def __exit__(self, *exc):
+        np.random.set_state(self._state)
+
+
 def _iqm_ci(score_dict: dict[str, np.ndarray], reps: int, seed: int = 0) -> dict[str, tuple[float, float, float]]:
     """IQM and its 95% stratified-bootstrap CI per key (``scores``: (runs, tasks))."""
     from rliable import library as rly
@@ -247,9 +263,10 @@ def _iqm_ci(score_dict: dict[str, np.ndarray], reps: int, seed: int = 0) -> dict
     for key, scores in score_dict.items():
         with warnings.catch_warnings():  # arch's deprecation notice about RandomState
             warnings.simplefilter("ignore", FutureWarning)
-            point, ci = rly.get_interval_estimates(
-                {key: scores}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
-                random_state=np.random.RandomState(seed))
+            with _seeded_numpy(seed):
+                point, ci = rly.get_interval_estimates(
+                    {key: scores}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
+                    random_state=np.random.RandomState(seed))
         out[key] = (float(point[key][0]), float(ci[key][0, 0]), float(ci[key][1, 0]))
     return out
 
@@ -263,8 +280,9 @@ def _mean_ci_curve(values: np.ndarray, reps: int, seed: int = 0) -> tuple[np.nda
         return mean, mean.copy(), mean.copy()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FutureWarning)
-        _, ci = rly.get_interval_estimates({"x": values}, lambda x: x.mean(axis=(0, 1)), reps=reps,
-                                           random_state=np.random.RandomState(seed))
+        with _seeded_numpy(seed):
+            _, ci = rly.get_interval_estimates({"x": values}, lambda x: x.mean(axis=(0, 1)), reps=reps,
+                                               random_state=np.random.RandomState(seed))
     return mean, ci["x"][0], ci["x"][1]
 
 
