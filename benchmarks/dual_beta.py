@@ -1,0 +1,125 @@
+#!/usr/bin/env python
+"""Issue 16's bonus-robustness benchmark: the shipped Dual TRPO and TRPO-EXP NRND across β.
+
+    python benchmarks/dual_beta.py [--out benchmarks/results/dual_beta.md]
+
+Reads the per-run JSON of ``benchmarks/learning.py`` (``run_dual.sh`` step 4; Walker2d-v5, 1M
+frames, 10 final episodes): for each algorithm and bonus weight β ∈ {0.1, 1, 5} the runs of
+:data:`SOURCES` (tag, run stem). Dual TRPO at β 0.1 is its shipped default, the 5-seed dense
+benchmark's ``1M_final_screen/dual_walker_synckl`` runs; TRPO-EXP NRND at β 0.1 reran on the
+current generic defaults (``1M_beta0.1``). TRPO (``1M_final/trpo_walker``), which has no bonus,
+is the reference row.
+
+Per algorithm and β: the final deterministic return per seed, its mean, and its change from the
+same algorithm's β 0.1 mean on the seeds both have; also the mean of the last five evaluations.
+The goal, checked on the seeds every β of an algorithm has finished:
+
+* Dual TRPO: from β 0.1 to 5 the target's mean final return moves by <= 10% (every β of the
+  grid within 10% of β 0.1's mean);
+* TRPO-EXP NRND "falls": its mean final return at β 5 is more than 10% below its β 0.1 mean
+  (outside the band Dual TRPO must stay in).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from dual_final import final, last5  # noqa: E402
+from dual_screen import LEARNING  # noqa: E402
+from dual_screen import runs as load  # noqa: E402
+
+BETAS = (0.1, 1.0, 5.0)
+TOLERANCE = 0.10  # the goal: Dual's mean final return moves by <= 10% from beta 0.1 to 5
+SOURCES: dict[str, dict[float, tuple[str, str]]] = {
+    "Dual TRPO": {0.1: ("1M_final_screen", "dual_walker_synckl"), 1.0: ("1M_beta1", "dual_walker"),
+                  5.0: ("1M_beta5", "dual_walker")},
+    "TRPO-EXP NRND": {0.1: ("1M_beta0.1", "trpo_nrnd_walker"), 1.0: ("1M_beta1", "trpo_nrnd_walker"),
+                      5.0: ("1M_beta5", "trpo_nrnd_walker")},
+}
+REFERENCE = ("1M_final", "trpo_walker")
+
+
+def _row(name: str, beta: str, seeds: list[int], finals: list[float], fives: list[float],
+         change: float | None, change5: float | None) -> str:
+    pct = (lambda x: "—" if x is None else f"{x:+.1%}")
+    return (f"| {name} | {beta} | {','.join(map(str, seeds))} | {', '.join(f'{v:.0f}' for v in finals)} | "
+            f"{statistics.mean(finals):.0f} | {pct(change)} | {statistics.mean(fives):.0f} | {pct(change5)} |")
+
+
+def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
+          reference: tuple[str, str] | None = REFERENCE) -> tuple[str, dict]:
+    lines = ["| algorithm (Walker2d-v5, 1M frames) | β | seeds | final per seed | mean final | vs β 0.1 "
+             "| mean last-5 | vs β 0.1 |", "|---|---|---|---|---|---|---|---|"]
+    result: dict = {"algorithms": {}}
+    sentences = []
+    for name, grid in sources.items():
+        by_beta = {beta: load(LEARNING / tag, stem) for beta, (tag, stem) in grid.items()}
+        base = by_beta.get(0.1, {})
+        entry: dict = {"betas": {}}
+        for beta, found in by_beta.items():
+            seeds = sorted(found)
+            if not seeds:
+                continue
+            shared = sorted(set(found) & set(base))
+            change = change5 = None
+            if shared and beta != 0.1:
+                change = (statistics.mean(final(found[s]) for s in shared)
+                          / statistics.mean(final(base[s]) for s in shared) - 1)
+                change5 = (statistics.mean(last5(found[s]) for s in shared)
+                           / statistics.mean(last5(base[s]) for s in shared) - 1)
+            finals, fives = [final(found[s]) for s in seeds], [last5(found[s]) for s in seeds]
+            entry["betas"][str(beta)] = {"seeds": seeds, "final": finals, "last5": fives,
+                                         "change_vs_0.1": change, "change_last5_vs_0.1": change5,
+                                         "change_seeds": shared}
+            lines.append(_row(name, f"{beta:g}", seeds, finals, fives, change, change5))
+        # the goal, on the seeds every beta of the grid has finished
+        common = sorted(set.intersection(*(set(f) for f in by_beta.values()))) if by_beta else []
+        if common and all(by_beta.values()):
+            mean = {beta: statistics.mean(final(found[s]) for s in common) for beta, found in by_beta.items()}
+            changes = {beta: mean[beta] / mean[0.1] - 1 for beta in mean if beta != 0.1}
+            entry["goal"] = {"seeds": common, "mean": {str(b): m for b, m in mean.items()},
+                             "changes": {str(b): c for b, c in changes.items()},
+                             "within_10pct": all(abs(c) <= TOLERANCE for c in changes.values()),
+                             "falls": changes[max(changes)] < -TOLERANCE}
+            worst = max(changes.values(), key=abs)
+            sentences.append(f"{name}, seeds {','.join(map(str, common))}: mean final "
+                             + ", ".join(f"β {b:g} {m:.0f}" for b, m in mean.items())
+                             + f"; largest move from β 0.1 {worst:+.1%}"
+                             + f" ({'within' if entry['goal']['within_10pct'] else 'outside'} 10%)")
+        result["algorithms"][name] = entry
+    if reference is not None:
+        trpo = load(LEARNING / reference[0], reference[1])
+        seeds = sorted(trpo)
+        if seeds:
+            finals, fives = [final(trpo[s]) for s in seeds], [last5(trpo[s]) for s in seeds]
+            result["reference"] = {"seeds": seeds, "final": finals, "last5": fives}
+            lines.append(_row("TRPO (no bonus)", "—", seeds, finals, fives, None, None))
+    text = "\n".join(lines)
+    if sentences:
+        text += "\n\nGoal (on the seeds every β has finished): " + "; ".join(sentences) + "."
+    return text, result
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=Path, help="write the table here (and the numbers beside it as .json)")
+    args = parser.parse_args(argv)
+    text, result = build()
+    if not any(entry["betas"] for entry in result["algorithms"].values()):
+        print(f"no finished runs under {LEARNING}", file=sys.stderr)
+        return 1
+    print(text)
+    if args.out:
+        args.out.write_text(text + "\n")
+        args.out.with_suffix(".json").write_text(json.dumps(result, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

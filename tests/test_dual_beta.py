@@ -1,0 +1,55 @@
+"""benchmarks/dual_beta.py: issue 16's bonus-robustness table and goal on hand-made run records."""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import dual_beta  # noqa: E402
+
+
+def write(folder: Path, stem: str, seed: int, final: float, curve: list[float]) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    record = {"summary": {"final_eval_return_mean": final}, "eval_curve": [{"eval_return": v} for v in curve]}
+    (folder / f"{stem}_s{seed}.json").write_text(json.dumps(record))
+
+
+SOURCES = {"Dual": {0.1: ("a", "dual"), 1.0: ("b1", "dual"), 5.0: ("b5", "dual")},
+           "EXP": {0.1: ("e", "exp"), 1.0: ("b1", "exp"), 5.0: ("b5", "exp")}}
+
+
+def test_changes_are_against_beta_01_on_shared_seeds_and_the_goal_uses_common_seeds(tmp_path, monkeypatch):
+    monkeypatch.setattr(dual_beta, "LEARNING", tmp_path)
+    for seed in (0, 1, 2):
+        write(tmp_path / "a", "dual", seed, 100.0, [100.0] * 5)
+        write(tmp_path / "b1", "dual", seed, 95.0, [90.0] * 5)
+        write(tmp_path / "e", "exp", seed, 100.0, [100.0] * 5)
+        write(tmp_path / "b1", "exp", seed, 80.0, [80.0] * 5)
+    write(tmp_path / "a", "dual", 3, 1000.0, [1000.0] * 5)  # only beta 0.1 has seed 3: not compared
+    write(tmp_path / "b5", "dual", 0, 92.0, [92.0] * 5)
+    write(tmp_path / "b5", "exp", 0, 20.0, [20.0] * 5)
+    text, result = dual_beta.build(SOURCES, reference=None)
+    dual, exp = result["algorithms"]["Dual"], result["algorithms"]["EXP"]
+    assert dual["betas"]["0.1"]["seeds"] == [0, 1, 2, 3]
+    assert dual["betas"]["1.0"]["change_vs_0.1"] == pytest.approx(-0.05)  # seeds 0-2 only, not seed 3's 1000
+    assert dual["betas"]["1.0"]["change_last5_vs_0.1"] == pytest.approx(-0.10)
+    assert dual["betas"]["5.0"]["change_seeds"] == [0]
+    # the goal on the seeds all three betas have: seed 0
+    assert dual["goal"]["seeds"] == [0] and dual["goal"]["within_10pct"] and not dual["goal"]["falls"]
+    assert dual["goal"]["changes"]["5.0"] == pytest.approx(-0.08)
+    assert exp["goal"]["falls"] and not exp["goal"]["within_10pct"]
+    assert "| Dual | 1 | 0,1,2 | 95, 95, 95 | 95 | -5.0% | 90 | -10.0% |" in text
+    assert "largest move from β 0.1 -80.0% (outside 10%)" in text
+
+
+def test_a_beta_without_runs_leaves_no_goal_and_a_missing_dual_is_no_crash(tmp_path, monkeypatch):
+    monkeypatch.setattr(dual_beta, "LEARNING", tmp_path)
+    write(tmp_path / "a", "dual", 0, 100.0, [100.0])
+    text, result = dual_beta.build(SOURCES, reference=None)
+    assert "goal" not in result["algorithms"]["Dual"] and result["algorithms"]["EXP"]["betas"] == {}
+    assert "Goal" not in text
