@@ -47,7 +47,7 @@ def test_sparse_configs_load(path):
 @pytest.mark.parametrize("path", sorted((CONFIGS[0].parent / "screen").glob("*.yaml")), ids=lambda p: p.stem)
 def test_screen_configs_change_one_dual_group_over_their_task_config(path):
     """configs/screen/: the shipped Dual TRPO config of the task with only `dual.*` or the bonus's
-    weight (`novelty.beta`, `novelty.beta_decay_frames`) changed, and each a mechanism on top of
+    weight (`novelty.beta`, `novelty.beta_decay_frames`, `novelty.beta_start_frames`) changed, and each a mechanism on top of
     the report's algorithm (`dual.variant=report`)."""
     cfg = load_config(str(path), [])
     task = path.stem.split("_")[1]
@@ -57,5 +57,5 @@ def test_screen_configs_change_one_dual_group_over_their_task_config(path):
     assert cfg.dual != report.dual
     for group in ("env", "collector", "model", "trpo", "value", "eval"):
         assert getattr(cfg, group) == getattr(shipped, group), group
-    weight = {"beta": shipped.novelty.beta, "beta_decay_frames": shipped.novelty.beta_decay_frames}
+    weight = {key: getattr(shipped.novelty, key) for key in ("beta", "beta_decay_frames", "beta_start_frames")}
     assert dataclasses.replace(cfg.novelty, **weight) == shipped.novelty

@@ -266,3 +266,40 @@ def test_annealed_bonus_weight_follows_its_schedule_in_real_runs_and_reaches_trp
                                                                   "dual.adaptive_beta=true"])
     with pytest.raises(ConfigError, match=r"^novelty.beta_decay_frames: must be >= 1"):
         load_config(str(ROOT / "configs" / "dual_hopper.yaml"), ["novelty.beta_decay_frames=0"])
+
+
+def test_late_bonus_is_zero_before_its_frame_and_dual_stays_trpo_until_then(tmp_path):
+    """``novelty.beta_start_frames``: batches collected before frame S get β = 0. In a real Dual
+    TRPO run on Hopper-v5, μ and π then take the same steps (KL(π‖μ) = 0) until the bonus
+    starts; TRPO-EXP follows the same schedule; with beta_decay_frames the decay counts from 0."""
+    from curiosity_rl.training.config import ConfigError, load_config
+    from curiosity_rl.training.loop import train
+    from curiosity_rl.training.novelty_stage import NoveltyStage
+    from test_train_pipeline import ROOT, read_metrics
+
+    common = ["env.num_envs=2", "collector.frames_per_batch=256", "collector.total_frames=1280",
+              "eval.episodes=1", "eval.every_frames=1280", "eval.final_sampled=false", "logger.progress_bar=false",
+              "value.epochs=1", "novelty.beta=0.5", "novelty.beta_start_frames=512"]
+    expected = [0.0, 0.0, 0.5, 0.5, 0.5]
+    for config in ("trpo_nrnd_hopper", "dual_hopper"):
+        out = tmp_path / config
+        train(load_config(str(ROOT / "configs" / f"{config}.yaml"), common + [f"output_dir={out}"]))
+        rows = read_metrics(out)
+        assert [float(r["bonus_beta"]) for r in rows] == pytest.approx(expected)
+    kl = [float(r["kl_target_behavior"]) for r in rows]
+    # KL(π‖μ) after both steps: the β = 0 steps of iterations 1-2 leave μ = π, the first
+    # bonus-weighted step (iteration 3) parts them
+    assert max(kl[:2]) < 1e-10 and kl[2] > 1e-6
+    # the schedule alone, combined with the decay (F counted from frame 0)
+    cfg = load_config(str(ROOT / "configs" / "dual_hopper.yaml"),
+                      ["collector.frames_per_batch=1024", "novelty.beta_start_frames=2048",
+                       "novelty.beta_decay_frames=4096"])
+    stage = NoveltyStage(cfg, obs_dim=11)
+    assert [stage.scheduled_beta(i) for i in range(1, 6)] == pytest.approx([0, 0, 0.05, 0.025, 0])
+    off = NoveltyStage(load_config(str(ROOT / "configs" / "dual_hopper.yaml"), []), obs_dim=11)
+    assert off.scheduled_beta(1) is None  # no schedule: the agents leave β alone
+    with pytest.raises(ConfigError, match=r"^novelty.beta_start_frames: a fixed schedule"):
+        load_config(str(ROOT / "configs" / "dual_hopper.yaml"), ["novelty.beta_start_frames=1000",
+                                                                  "dual.adaptive_beta=true"])
+    with pytest.raises(ConfigError, match=r"^novelty.beta_start_frames: must be >= 0"):
+        load_config(str(ROOT / "configs" / "dual_hopper.yaml"), ["novelty.beta_start_frames=-1"])

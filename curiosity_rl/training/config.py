@@ -207,6 +207,8 @@ class NoveltyConfig:
     beta_decay_frames: int | None = _f(None, "anneal the bonus: the batch collected from frame f on is weighted with "
                                        "beta * max(0, 1 - f / beta_decay_frames), so beta reaches 0 at that frame "
                                        "(trpo_exp, dual_trpo); null = a constant beta", ge=1)
+    beta_start_frames: int = _f(0, "switch the bonus on late: batches collected before this frame get beta = 0 "
+                                "(trpo_exp, dual_trpo: then the run is TRPO); 0 = from the start", ge=0)
 
 
 @dataclass
@@ -612,9 +614,11 @@ def _validate(cfg: Config, overrides: list[str] | tuple[str, ...] = ()) -> Confi
     if cfg.dual.adaptive_beta and cfg.dual.adaptive_beta_signal == "returns" and cfg.dual.target_share == 0:
         raise ConfigError("dual.adaptive_beta_signal: 'returns' compares mu's episodes with pi's and needs "
                           "dual.target_share > 0 (pi collecting on some env copies)")
-    if cfg.novelty.beta_decay_frames is not None and cfg.dual.adaptive_beta:
-        raise ConfigError("novelty.beta_decay_frames: a fixed schedule of beta cannot be combined with "
-                          "dual.adaptive_beta, which moves beta itself; drop one of the two")
+    for key, scheduled in (("beta_decay_frames", cfg.novelty.beta_decay_frames is not None),
+                           ("beta_start_frames", cfg.novelty.beta_start_frames > 0)):
+        if scheduled and cfg.dual.adaptive_beta:
+            raise ConfigError(f"novelty.{key}: a fixed schedule of beta cannot be combined with "
+                              "dual.adaptive_beta, which moves beta itself; drop one of the two")
     _check_env_name(cfg.env.backend, cfg.env.name)
     if not cfg.output_dir:
         cfg.output_dir = default_output_dir(cfg)

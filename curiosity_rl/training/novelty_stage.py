@@ -41,6 +41,13 @@ class NoveltyStage:
     step from the same actor on the same reward, parting only by their critics (μ's was fit on
     r + β·r_int): the run ends as, nearly, TRPO (with β = 0 throughout it is TRPO, BENCHMARKS.md
     section 5, ``beta0``).
+
+    With ``novelty.beta_start_frames`` = S the bonus is switched on late: batches collected from
+    a frame f < S get β = 0 (then Dual TRPO's two policies take the same steps, and TRPO-EXP is
+    TRPO), later ones β (annealed as above if F is given, F still counted from frame 0). Made for
+    HalfCheetah-v5, whose runs settle into running upright or on their back within the first
+    100k-300k frames, and whose Dual TRPO runs end on their back more often than TRPO's
+    (BENCHMARKS.md section 5): the bonus then only starts once a gait is chosen.
     """
 
     def __init__(self, cfg, obs_dim: int):
@@ -66,6 +73,7 @@ class NoveltyStage:
         self.optimizer = torch.optim.Adam(model.parameters(), lr=novelty.lr)
         self.beta = novelty.beta
         self.beta_decay_frames = novelty.beta_decay_frames
+        self.beta_start_frames = novelty.beta_start_frames
         self.frames_per_batch = cfg.collector.frames_per_batch
         self.update_every = novelty.update_every
         self.update_epochs = novelty.update_epochs
@@ -76,11 +84,15 @@ class NoveltyStage:
         return iteration % self.update_every == 0
 
     def scheduled_beta(self, iteration: int) -> float | None:
-        """β of iteration ``iteration``'s batch (1-based) under ``beta_decay_frames``; ``None``
-        when β is not scheduled."""
-        if self.beta_decay_frames is None:
+        """β of iteration ``iteration``'s batch (1-based) under ``beta_decay_frames`` and
+        ``beta_start_frames``; ``None`` when β is not scheduled."""
+        if self.beta_decay_frames is None and not self.beta_start_frames:
             return None
-        start = (iteration - 1) * self.frames_per_batch
+        start = (iteration - 1) * self.frames_per_batch  # the batch's first frame
+        if start < self.beta_start_frames:
+            return 0.0
+        if self.beta_decay_frames is None:
+            return self.beta
         return self.beta * max(0.0, 1.0 - start / self.beta_decay_frames)
 
     def annotate(self, batch: TensorDictBase) -> dict:

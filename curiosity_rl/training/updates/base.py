@@ -55,7 +55,8 @@ class Agent:
             self.intrinsic.beta = beta
 
     def _schedule_beta(self, iteration: int) -> None:
-        """Apply ``novelty.beta_decay_frames``'s β to this iteration's batch (no-op without it)."""
+        """Apply the β schedule (``novelty.beta_decay_frames``, ``beta_start_frames``) to this
+        iteration's batch (no-op without one)."""
         beta = self.novelty.scheduled_beta(iteration)
         if beta is not None:
             self._set_beta(beta)
