@@ -1,8 +1,14 @@
-"""Issue 14's ablations: which of configs/base.yaml's generic defaults decide our TRPO at 100k.
+"""Issue 14's ablations: which of configs/base.yaml's generic defaults decide our TRPO at 100k and 1M.
 
     python benchmarks/trpo_ablation.py                       # every candidate, HalfCheetah + Walker2d, seeds 0-4
     python benchmarks/trpo_ablation.py --candidates base lmbda095 --tasks Hopper-v5
     python benchmarks/trpo_ablation.py --table               # only (re)write the table
+    python benchmarks/trpo_ablation.py --budget 1M           # the zoo's differences, Hopper + HalfCheetah, seeds 0-2
+
+At 1M (``CANDIDATES_1M``) the candidates are what rl-baselines3-zoo's tuned TRPO (``peers.py``
+``ZOO``) does differently from configs/base.yaml as it is now (λ 0.95), one group each, plus all
+of them at once (``zoo``): the 1M goal asks for the best published TRPO figure, which our
+generic defaults miss by 21-30% (BENCHMARKS.md section 4, session 7).
 
 Each candidate is configs/base.yaml's TRPO (``configs/trpo_hopper.yaml``, only ``env.name``
 changed, the protocol of ``benchmarks/peers.py``: 100,352 frames, 10 deterministic evaluation
@@ -31,13 +37,14 @@ sys.path.insert(0, str(ROOT))
 from curiosity_rl.training.atomic import atomic_write_text  # noqa: E402
 
 CONFIG = ROOT / "configs" / "trpo_hopper.yaml"
-BUDGETS = {"100k": 100352}
-TASKS = ["HalfCheetah-v5", "Walker2d-v5"]
+BUDGETS = {"100k": 100352, "1M": 1_000_000}
+TASKS = {"100k": ["HalfCheetah-v5", "Walker2d-v5"], "1M": ["Hopper-v5", "HalfCheetah-v5"]}
+SEEDS = {"100k": [0, 1, 2, 3, 4], "1M": [0, 1, 2]}
 
-# The base the candidates were measured against: configs/base.yaml as it was (lambda 0.98) when
-# round 1 ran; lambda 0.95 became base.yaml's default from this benchmark. Pinned so a rerun
-# reproduces (and skips) the recorded runs.
-BASE_OVERRIDES = ["value.lmbda=0.98"]
+# The base the candidates were measured against. 100k: configs/base.yaml as it was (lambda 0.98)
+# when round 1 ran; lambda 0.95 became base.yaml's default from this benchmark. Pinned so a rerun
+# reproduces (and skips) the recorded runs. 1M: base.yaml as it is.
+BASE_OVERRIDES = {"100k": ["value.lmbda=0.98"], "1M": []}
 
 # name -> (overrides, what it tests). One group of keys per candidate, on top of BASE_OVERRIDES.
 CANDIDATES: dict[str, tuple[list[str], str]] = {
@@ -55,19 +62,43 @@ CANDIDATES: dict[str, tuple[list[str], str]] = {
     "lmbda095_envs16": (["value.lmbda=0.95", "env.num_envs=16"], "lambda 0.95 + 16 envs x 64 steps (faster)"),
     "lmbda095_vepochs10": (["value.lmbda=0.95", "value.epochs=10"], "lambda 0.95 + 10 critic epochs"),
 }
+# 1M: rl-baselines3-zoo's tuned TRPO against base.yaml, one difference per row (peers.py ZOO)
+_ZOO = {
+    "critic20x128": (["value.epochs=20", "value.minibatch_size=128"],
+                     "zoo critic fit: 20 epochs of minibatch 128 (ours 5 of 64)"),
+    "cg25": (["trpo.cg_iters=25"], "zoo: 25 conjugate-gradient iterations (ours 10)"),
+    "rscale": (["env.normalize_reward=true"], "zoo: reward scaling (VecNormalize; ours RunningRewardScale)"),
+    "batch2x1024": (["env.num_envs=2", "collector.frames_per_batch=2048"],
+                    "zoo: 2 envs x 1024-step segments per batch (ours 8 x 128)"),
+    "maxkl004": (["trpo.max_kl=0.04"], "zoo's HalfCheetah trust region 0.04 (ours 0.01)"),
+}
+CANDIDATES_1M: dict[str, tuple[list[str], str]] = {
+    "base": ([], "configs/base.yaml as it is (GAE lambda 0.95)"),
+    **_ZOO,
+    "zoo": ([o for name, (over, _) in _ZOO.items() if name != "maxkl004" for o in over],
+            "every zoo difference but the HalfCheetah-only trust region"),
+}
+
+
+def candidates(budget: str) -> dict[str, tuple[list[str], str]]:
+    return CANDIDATES_1M if budget == "1M" else CANDIDATES
 
 
 def sweep_dir(runs: Path, tag: str, name: str) -> Path:
     return runs / tag / name
 
 
-def run_candidate(name: str, tasks: list[str], seeds: list[int], frames: int, runs: Path, tag: str,
-                  num_cpus: int) -> int:
-    overrides, _ = CANDIDATES[name]
-    cmd = [sys.executable, str(ROOT / "scripts" / "sweep.py"), "--config", str(CONFIG),
-           "--grid", "env.name=" + ",".join(tasks), "--seeds", ",".join(map(str, seeds)),
-           "--set", f"collector.total_frames={frames}", "eval.episodes=10", f"eval.every_frames={frames}",
-           *BASE_OVERRIDES, *overrides, "--out", str(sweep_dir(runs, tag, name)), "--num-cpus", str(num_cpus)]
+def sweep_command(name: str, tasks: list[str], seeds: list[int], tag: str, runs: Path, num_cpus: int) -> list[str]:
+    overrides, _ = candidates(tag)[name]
+    frames = BUDGETS[tag]
+    return [sys.executable, str(ROOT / "scripts" / "sweep.py"), "--config", str(CONFIG),
+            "--grid", "env.name=" + ",".join(tasks), "--seeds", ",".join(map(str, seeds)),
+            "--set", f"collector.total_frames={frames}", "eval.episodes=10", f"eval.every_frames={frames}",
+            *BASE_OVERRIDES[tag], *overrides, "--out", str(sweep_dir(runs, tag, name)), "--num-cpus", str(num_cpus)]
+
+
+def run_candidate(name: str, tasks: list[str], seeds: list[int], runs: Path, tag: str, num_cpus: int) -> int:
+    cmd = sweep_command(name, tasks, seeds, tag, runs, num_cpus)
     print("$", " ".join(cmd), flush=True)
     return subprocess.call(cmd, cwd=ROOT)
 
@@ -77,7 +108,7 @@ def collect(name: str, runs: Path, tag: str, results: Path) -> int:
     n = 0
     for summary in sorted(sweep_dir(runs, tag, name).glob("*/summary.json")):
         s = json.loads(summary.read_text())
-        record = {"candidate": name, "overrides": CANDIDATES[name][0], "task": s["env"],
+        record = {"candidate": name, "overrides": candidates(tag)[name][0], "task": s["env"],
                   "seed": int(s["seed"]), "frames": int(s["frames"]),
                   "final_return": float(s["final_eval_return_mean"]),
                   "final_returns": s["final_eval_returns"], "wall_time_s": s["wall_time_s"],
@@ -114,7 +145,7 @@ def table(results: Path, tag: str) -> str:
         lines += [f"### {task}", "", "| candidate | overrides | seeds | median | mean | vs base | per seed |",
                   "| --- | --- | --- | --- | --- | --- | --- |"]
         base = scores.get(("base", task), {})
-        for name in CANDIDATES:
+        for name in candidates(tag):
             got = scores.get((name, task))
             if not got:
                 continue
@@ -126,7 +157,7 @@ def table(results: Path, tag: str) -> str:
                 b = statistics.median(base[s] for s in common)
                 m = statistics.median(got[s] for s in common)
                 ratio = f"{m / b:.2f}" if b > 0 else f"{m:.0f} vs {b:.0f}"
-            lines.append(f"| {name} | {' '.join(CANDIDATES[name][0]) or '—'} | {','.join(map(str, seeds))} | "
+            lines.append(f"| {name} | {' '.join(candidates(tag)[name][0]) or '—'} | {','.join(map(str, seeds))} | "
                          f"{med:.0f} | {statistics.mean(got.values()):.0f} | {ratio} | "
                          f"{', '.join(f'{got[s]:.0f}' for s in seeds)} |")
         if sb3:
@@ -142,21 +173,27 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     p.add_argument("--budget", choices=sorted(BUDGETS), default="100k")
-    p.add_argument("--candidates", nargs="+", choices=list(CANDIDATES), default=list(CANDIDATES))
-    p.add_argument("--tasks", nargs="+", default=TASKS)
-    p.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4])
+    p.add_argument("--candidates", nargs="+", help="default: every candidate of the budget")
+    p.add_argument("--tasks", nargs="+", help="default: HalfCheetah + Walker2d (100k), Hopper + HalfCheetah (1M)")
+    p.add_argument("--seeds", nargs="+", type=int, help="default: 0-4 (100k), 0-2 (1M)")
     p.add_argument("--num-cpus", type=int, default=1)
     p.add_argument("--runs-dir", type=Path, default=ROOT / "runs" / "trpo_ablation")
     p.add_argument("--table", action="store_true", help="only (re)write the table")
     a = p.parse_args(argv)
+    known = candidates(a.budget)
+    unknown = sorted(set(a.candidates or []) - set(known))
+    if unknown:
+        p.error(f"--candidates: {', '.join(unknown)} not a {a.budget} candidate (choose from {', '.join(known)})")
+    a.candidates, a.tasks = a.candidates or list(known), a.tasks or TASKS[a.budget]
+    a.seeds = a.seeds if a.seeds is not None else SEEDS[a.budget]
     results = ROOT / "benchmarks" / "results" / "trpo_ablation" / a.budget
     results.mkdir(parents=True, exist_ok=True)
     rc = 0
     if not a.table:
         for name in a.candidates:
-            rc |= run_candidate(name, a.tasks, a.seeds, BUDGETS[a.budget], a.runs_dir, a.budget, a.num_cpus)
+            rc |= run_candidate(name, a.tasks, a.seeds, a.runs_dir, a.budget, a.num_cpus)
             collect(name, a.runs_dir, a.budget, results)
-    for name in CANDIDATES:
+    for name in known:
         collect(name, a.runs_dir, a.budget, results)
     text = table(results, a.budget)
     atomic_write_text(results / "table.md", text + "\n")

@@ -1,0 +1,46 @@
+"""benchmarks/trpo_ablation.py: every candidate is a valid config that changes what it says,
+and the 1M candidates are the differences of rl-baselines3-zoo's tuned TRPO (peers.py ZOO)."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import peers  # noqa: E402
+import trpo_ablation  # noqa: E402
+
+from curiosity_rl.training.config import config_to_dict, load_config  # noqa: E402
+
+
+def flat(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        out.update(flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
+    return out
+
+
+@pytest.mark.parametrize("budget", sorted(trpo_ablation.BUDGETS))
+def test_each_candidate_loads_and_changes_only_its_keys(budget):
+    base_over = trpo_ablation.BASE_OVERRIDES[budget]
+    base = flat(config_to_dict(load_config(str(trpo_ablation.CONFIG), base_over)))
+    for name, (overrides, _) in trpo_ablation.candidates(budget).items():
+        cfg = flat(config_to_dict(load_config(str(trpo_ablation.CONFIG), base_over + overrides)))
+        changed = {k for k in cfg if cfg[k] != base[k]}
+        assert changed == {o.split("=", 1)[0] for o in overrides}, name  # each key a real change, no other
+
+
+def test_1m_candidates_are_the_zoo_differences():
+    zoo = peers.ZOO["Hopper-v5"]
+    cfg = load_config(str(trpo_ablation.CONFIG), trpo_ablation.candidates("1M")["zoo"][0])
+    assert cfg.value.epochs == zoo["n_critic_updates"] and cfg.value.minibatch_size == zoo["batch_size"]
+    assert cfg.trpo.cg_iters == zoo["cg_max_steps"] and cfg.env.normalize_reward == zoo["normalize"]
+    assert cfg.env.num_envs == zoo["n_envs"] and cfg.collector.frames_per_batch == zoo["n_steps"] * zoo["n_envs"]
+    assert cfg.value.lmbda == zoo["gae_lambda"] and cfg.value.lr == zoo["learning_rate"]
+    kl = load_config(str(trpo_ablation.CONFIG), trpo_ablation.candidates("1M")["maxkl004"][0]).trpo.max_kl
+    assert kl == peers.ZOO["HalfCheetah-v5"]["target_kl"]
+    cmd = trpo_ablation.sweep_command("cg25", ["Hopper-v5"], [0, 1], "1M", ROOT / "runs", 1)
+    assert "collector.total_frames=1000000" in cmd and "trpo.cg_iters=25" in cmd and "value.lmbda=0.98" not in cmd
