@@ -22,7 +22,6 @@ The goal, checked on the seeds every β of an algorithm has finished:
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 from pathlib import Path
@@ -30,7 +29,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from dual_final import final, last5  # noqa: E402
+from dual_final import emit, final, last5  # noqa: E402
 from dual_screen import LEARNING  # noqa: E402
 from dual_screen import runs as load  # noqa: E402
 
@@ -114,10 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     if not any(entry["betas"] for entry in result["algorithms"].values()):
         print(f"no finished runs under {LEARNING}", file=sys.stderr)
         return 1
-    print(text)
-    if args.out:
-        args.out.write_text(text + "\n")
-        args.out.with_suffix(".json").write_text(json.dumps(result, indent=1) + "\n")
+    emit(text, result, args.out)
     return 0
 
 

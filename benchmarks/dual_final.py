@@ -136,11 +136,16 @@ def main(argv: list[str] | None = None) -> int:
     if not result["tasks"]:
         print(f"no finished TRPO/Dual pairs under {LEARNING / args.tag}", file=sys.stderr)
         return 1
-    print(text)
-    if args.out:
-        args.out.write_text(text + "\n")
-        args.out.with_suffix(".json").write_text(json.dumps(result, indent=1) + "\n")
+    emit(text, result, args.out)
     return 0
+
+
+def emit(text: str, result: dict, out: Path | None) -> None:
+    """Print the table; with ``out``, also write it there and the numbers beside it as .json."""
+    print(text)
+    if out:
+        out.write_text(text + "\n")
+        out.with_suffix(".json").write_text(json.dumps(result, indent=1) + "\n")
 
 
 if __name__ == "__main__":
