@@ -43,6 +43,10 @@ python benchmarks/learning.py --tag 1M_final_screen --seeds 0 1 2 3 4 --set eval
   --configs screen/dual_hopper_synckl screen/dual_walker_synckl screen/dual_halfcheetah_synckl screen/dual_humanoid_synckl
 python benchmarks/learning.py --tag 1M_final_screen --seeds 0 1 2 --set eval.final_episodes=10 eval.average_decay=0.9 \
   --configs screen/dual_hopper_decay screen/dual_hopper_beta001
+#     session 8, on HalfCheetah (the flip task): the bonus switched on at 300k frames, once the gait is chosen
+#     (seeds 0-2, where the shipped default ran on its back on all three; no weight-average evaluation):
+python benchmarks/learning.py --tag 1M_final_screen --seeds 0 1 2 --set eval.final_episodes=10 \
+  --configs screen/dual_halfcheetah_late
 # From step 4 on every run also evaluates an EMA of the evaluated policy's weights (eval.average_decay
 # 0.9, on the same starting states; eval_return_avg, final_avg_* in summary.json): a free paired
 # screen of weight averaging against final-iterate dips. Training is unchanged by it.
@@ -59,16 +63,23 @@ done
 # 5. Sparse: TRPO, TRPO-EXP (RND), the chosen Dual on cartpole-swingup_sparse (ar4 configs), 3M frames,
 #    seeds 0-7 (TRPO-EXP 0-3); report.py --success cartpole-swingup_sparse=600;
 #    python -m curiosity_rl.experiments.collapse runs/bench/<tag>/* --min-best 600.
-#    5a. the runs that do not depend on the Dual decision (about 15 min each solo):
-python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds 0 1 2 3 --set eval.final_episodes=10 eval.average_decay=0.9 \
-  --configs sparse/trpo_cartpole_ar4 sparse/trpo_rnd_cartpole_ar4
-#    5b. screen of the sparse Dual candidates, seeds 0-1: the shipped sparse config (the report's
-#        sync every 10), no scheduled sync (mu keeps what it found; section 3's collapse was a
-#        sync copying a broken target), and the ESS guard (that collapse had ESS 0.60):
-python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds 0 1 --set eval.final_episodes=10 eval.average_decay=0.9 \
+#    No weight-average evaluation here (session 8: no gain on 27 dense runs, and it doubles the
+#    evaluation cost, which every 25k frames is a large share of a sparse run).
+#    5b first (session 8): screen of the sparse Dual candidates, seeds 0-1, seeds outermost: the
+#        shipped sparse config (the report's sync every 10), the ESS guard (section 3's collapse
+#        had ESS 0.60), the dense default's sync (actor only, bound 0.01), then no scheduled sync
+#        (mu keeps what it found; that collapse was a sync copying a broken target):
+S="eval.final_episodes=10"
+for s in 0 1; do
+  python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds $s --set $S --configs sparse/dual_cartpole_ar4
+  python benchmarks/learning.py --tag sparse_ar4_3M_ess --frames 3000000 --seeds $s --set $S dual.ess_min=0.9 \
+    --configs sparse/dual_cartpole_ar4
+  python benchmarks/learning.py --tag sparse_ar4_3M_bound --frames 3000000 --seeds $s --set $S dual.sync_critic=false \
+    dual.sync_kl=0.01 --configs sparse/dual_cartpole_ar4
+done
+python benchmarks/learning.py --tag sparse_ar4_3M_nosync --frames 3000000 --seeds 0 1 --set $S dual.sync_every=null \
   --configs sparse/dual_cartpole_ar4
-python benchmarks/learning.py --tag sparse_ar4_3M_nosync --frames 3000000 --seeds 0 1 \
-  --set eval.final_episodes=10 eval.average_decay=0.9 dual.sync_every=null --configs sparse/dual_cartpole_ar4
-python benchmarks/learning.py --tag sparse_ar4_3M_ess --frames 3000000 --seeds 0 1 \
-  --set eval.final_episodes=10 eval.average_decay=0.9 dual.ess_min=0.9 --configs sparse/dual_cartpole_ar4
+#    5a. the runs that do not depend on the Dual decision (about 8-10 min each solo):
+python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds 0 1 2 3 --set $S \
+  --configs sparse/trpo_cartpole_ar4 sparse/trpo_rnd_cartpole_ar4
 #    5c. then the chosen one on seeds 0-7 and TRPO on seeds 4-7 (edit the config / tag first).
