@@ -42,6 +42,7 @@ def test_changes_are_against_beta_01_on_shared_seeds_and_the_goal_uses_common_se
     # the goal on the seeds all three betas have: seed 0
     assert dual["goal"]["seeds"] == [0] and dual["goal"]["within_10pct"] and not dual["goal"]["falls"]
     assert dual["goal"]["changes"]["5.0"] == pytest.approx(-0.08)
+    assert dual["goal"]["no_fall"] and not exp["goal"]["no_fall"]
     assert exp["goal"]["falls"] and not exp["goal"]["within_10pct"]
     assert "| Dual | 1 | 0,1,2 | 95, 95, 95 | 95 | -5.0% | 90 | -10.0% |" in text
     assert "largest move from β 0.1 -80.0% (outside 10%)" in text
