@@ -34,7 +34,6 @@ from dual_final import emit, final, last5  # noqa: E402
 from dual_screen import LEARNING  # noqa: E402
 from dual_screen import runs as load  # noqa: E402
 
-BETAS = (0.1, 1.0, 5.0)
 TOLERANCE = 0.10  # the goal: Dual's mean final return moves by <= 10% from beta 0.1 to 5
 SOURCES: dict[str, dict[float, tuple[str, str]]] = {
     "Dual TRPO": {0.1: ("1M_final_screen", "dual_walker_synckl"), 1.0: ("1M_beta1", "dual_walker"),
@@ -50,6 +49,11 @@ def _row(name: str, beta: str, seeds: list[int], finals: list[float], fives: lis
     pct = (lambda x: "—" if x is None else f"{x:+.1%}")
     return (f"| {name} | {beta} | {','.join(map(str, seeds))} | {', '.join(f'{v:.0f}' for v in finals)} | "
             f"{statistics.mean(finals):.0f} | {pct(change)} | {statistics.mean(fives):.0f} | {pct(change5)} |")
+
+
+def _change(found: dict, base: dict, seeds: list[int], score) -> float:
+    """Mean ``score`` of ``found`` over ``seeds`` relative to ``base``'s on the same seeds, minus 1."""
+    return statistics.mean(score(found[s]) for s in seeds) / statistics.mean(score(base[s]) for s in seeds) - 1
 
 
 def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
@@ -69,10 +73,7 @@ def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
             shared = sorted(set(found) & set(base))
             change = change5 = None
             if shared and beta != 0.1:
-                change = (statistics.mean(final(found[s]) for s in shared)
-                          / statistics.mean(final(base[s]) for s in shared) - 1)
-                change5 = (statistics.mean(last5(found[s]) for s in shared)
-                           / statistics.mean(last5(base[s]) for s in shared) - 1)
+                change, change5 = (_change(found, base, shared, score) for score in (final, last5))
             finals, fives = [final(found[s]) for s in seeds], [last5(found[s]) for s in seeds]
             entry["betas"][str(beta)] = {"seeds": seeds, "final": finals, "last5": fives,
                                          "change_vs_0.1": change, "change_last5_vs_0.1": change5,

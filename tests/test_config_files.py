@@ -47,8 +47,8 @@ def test_sparse_configs_load(path):
 @pytest.mark.parametrize("path", sorted((CONFIGS[0].parent / "screen").glob("*.yaml")), ids=lambda p: p.stem)
 def test_screen_configs_change_one_dual_group_over_their_task_config(path):
     """configs/screen/: the shipped Dual TRPO config of the task with only `dual.*` or the bonus's
-    weight (`novelty.beta`, `novelty.beta_decay_frames`, `novelty.beta_start_frames`) changed, and each a mechanism on top of
-    the report's algorithm (`dual.variant=report`)."""
+    weight (`novelty.beta`, `novelty.beta_decay_frames`, `novelty.beta_start_frames`) changed,
+    and each a mechanism on top of the report's algorithm (`dual.variant=report`)."""
     cfg = load_config(str(path), [])
     task = path.stem.split("_")[1]
     shipped = load_config(str(CONFIGS[0].parent / f"dual_{task}.yaml"), [])

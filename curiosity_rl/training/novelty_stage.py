@@ -44,10 +44,10 @@ class NoveltyStage:
 
     With ``novelty.beta_start_frames`` = S the bonus is switched on late: batches collected from
     a frame f < S get β = 0 (then Dual TRPO's two policies take the same steps, and TRPO-EXP is
-    TRPO), later ones β (annealed as above if F is given, F still counted from frame 0). Made for
-    HalfCheetah-v5, whose runs settle into running upright or on their back within the first
-    100k-300k frames, and whose Dual TRPO runs end on their back more often than TRPO's
-    (BENCHMARKS.md section 5): the bonus then only starts once a gait is chosen.
+    TRPO), later ones β (annealed as above if F is given, F still counted from frame 0). Made
+    against HalfCheetah-v5's flips (Dual TRPO runs end on their back more often than TRPO's): the
+    bonus starts once a gait is chosen. Measured at S = 300k (BENCHMARKS.md section 5, session 8):
+    2 of 3 seeds still on their back, so it is off by default.
     """
 
     def __init__(self, cfg, obs_dim: int):
