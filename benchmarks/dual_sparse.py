@@ -1,0 +1,154 @@
+#!/usr/bin/env python
+"""Issue 16's sparse benchmark: TRPO, TRPO-EXP (RND) and Dual TRPO on cartpole-swingup_sparse, and the goal.
+
+    python benchmarks/dual_sparse.py [--out benchmarks/results/dual_sparse.md]
+
+Reads the per-run JSON of ``benchmarks/learning.py`` (``run_dual.sh`` step 5; 3M simulator
+frames, the ``configs/sparse/*_ar4`` configs, 10 final deterministic episodes): the runs of
+:data:`SOURCES` (tag, run stem). Per algorithm and seed, with the success threshold 600:
+
+* frames to first success: the first evaluation (5 episodes every 25k frames, or the final
+  one, which is the curve's last point) whose mean return is >= 600; "-" if none;
+* best: the highest evaluation of the run (the final one included);
+* final: the final deterministic evaluation (10 episodes), and beside it the sampled one
+  (``eval.final_sampled``: the stochastic policy, the one that collected the data);
+* kept: for a seed that reached 600, final >= best / 2 ("a seed that reaches the reward keeps it").
+
+The goal, for the chosen Dual TRPO (:data:`CHOSEN`) against TRPO, each on every seed it has:
+
+* ``ends_600``: the final return is >= 600 on >= 6 of 8 seeds (scaled: >= 3/4 of its seeds,
+  and at least 8 seeds before the goal counts as met);
+* ``beats_trpo``: more seeds succeed than TRPO's, or the median frames to first success (over the
+  seeds that succeeded) is <= half TRPO's;
+* ``keeps``: every seed that reached 600 kept it.
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from dual_final import emit, final  # noqa: E402
+from dual_screen import LEARNING  # noqa: E402
+from dual_screen import runs as load  # noqa: E402
+
+THRESHOLD = 600.0  # cartpole-swingup_sparse's success threshold (issue 16)
+SEEDS_GOAL = 8  # the goal is stated on 8 seeds of TRPO and Dual TRPO
+SOURCES: dict[str, tuple[str, str]] = {
+    "TRPO": ("sparse_ar4_3M", "trpo_cartpole_ar4"),
+    "TRPO-EXP RND": ("sparse_ar4_3M", "trpo_rnd_cartpole_ar4"),
+    "Dual TRPO (report sync every 10)": ("sparse_ar4_3M", "dual_cartpole_ar4"),
+    "Dual TRPO + ESS guard 0.9": ("sparse_ar4_3M_ess", "dual_cartpole_ar4"),
+    "Dual TRPO + dense bound (actor sync, KL 0.01)": ("sparse_ar4_3M_bound", "dual_cartpole_ar4"),
+}
+REFERENCE = "TRPO"
+CHOSEN = "Dual TRPO + ESS guard 0.9"
+
+
+def curve(record: dict) -> list[tuple[int, float]]:
+    return [(int(p["frames"]), float(p["eval_return"])) for p in record["eval_curve"]]
+
+
+def first_success(record: dict, threshold: float = THRESHOLD) -> int | None:
+    """Frames at the first evaluation whose mean return is >= ``threshold``, or None."""
+    hit = next((f for f, r in curve(record) if r >= threshold), None)
+    if hit is None and final(record) >= threshold:
+        return int(record["summary"]["frames"])
+    return hit
+
+
+def best(record: dict) -> float:
+    return max([r for _, r in curve(record)] + [final(record)])
+
+
+def sampled(record: dict) -> float | None:
+    value = record["summary"].get("final_sampled_return_mean")
+    return None if value is None else float(value)
+
+
+def seed_row(record: dict, threshold: float = THRESHOLD) -> dict:
+    first, top, end = first_success(record, threshold), best(record), final(record)
+    return {"first_success": first, "best": top, "final": end, "sampled": sampled(record),
+            "ends_above": end >= threshold, "kept": None if first is None else end >= top / 2}
+
+
+def summarise(found: dict[int, dict], threshold: float = THRESHOLD) -> dict:
+    seeds = sorted(found)
+    rows = {s: seed_row(found[s], threshold) for s in seeds}
+    firsts = [rows[s]["first_success"] for s in seeds if rows[s]["first_success"] is not None]
+    return {"seeds": seeds, "per_seed": {str(s): rows[s] for s in seeds},
+            "n_success": len(firsts), "n_ends_above": sum(rows[s]["ends_above"] for s in seeds),
+            "median_frames_to_success": statistics.median(firsts) if firsts else None,
+            "n_lost": sum(rows[s]["kept"] is False for s in seeds)}
+
+
+def goal(chosen: dict, reference: dict, seeds_goal: int = SEEDS_GOAL) -> dict:
+    n = len(chosen["seeds"])
+    ends = chosen["n_ends_above"] >= 0.75 * n if n else False
+    more = chosen["n_success"] > reference["n_success"]
+    ref_median, median = reference["median_frames_to_success"], chosen["median_frames_to_success"]
+    faster = median is not None and ref_median is not None and median <= ref_median / 2
+    return {"seeds": n, "reference_seeds": len(reference["seeds"]), "complete": n >= seeds_goal
+            and len(reference["seeds"]) >= seeds_goal, "ends_600": ends, "more_successes": more,
+            "half_frames": faster, "beats_trpo": more or faster, "keeps": chosen["n_lost"] == 0,
+            "met": n >= seeds_goal and len(reference["seeds"]) >= seeds_goal and ends and (more or faster)
+            and chosen["n_lost"] == 0}
+
+
+def _fmt(values, spec: str = ".0f") -> str:
+    return ", ".join("-" if v is None else (f"{v / 1e6:.2f}M" if spec == "M" else f"{v:{spec}}") for v in values)
+
+
+def build(sources: dict[str, tuple[str, str]] = SOURCES, reference: str = REFERENCE, chosen: str = CHOSEN,
+          threshold: float = THRESHOLD) -> tuple[str, dict]:
+    lines = ["| algorithm (cartpole-swingup_sparse, 3M frames) | seeds | success (≥ 600 once) "
+             "| final ≥ 600 | frames to first success | median | best | final (10 ep.) | sampled final "
+             "| lost (final < best/2) |", "|---|---|---|---|---|---|---|---|---|---|"]
+    result: dict = {"threshold": threshold, "algorithms": {}}
+    for name, (tag, stem) in sources.items():
+        found = load(LEARNING / tag, stem)
+        if not found:
+            continue
+        entry = summarise(found, threshold)
+        entry["source"] = f"{tag}/{stem}"
+        result["algorithms"][name] = entry
+        rows = [entry["per_seed"][str(s)] for s in entry["seeds"]]
+        n = len(entry["seeds"])
+        median = entry["median_frames_to_success"]
+        lines.append(f"| {name} | {','.join(map(str, entry['seeds']))} | {entry['n_success']}/{n} "
+                     f"| {entry['n_ends_above']}/{n} | {_fmt([r['first_success'] for r in rows], 'M')} "
+                     f"| {'-' if median is None else f'{median / 1e6:.2f}M'} | {_fmt([r['best'] for r in rows])} "
+                     f"| {_fmt([r['final'] for r in rows])} | {_fmt([r['sampled'] for r in rows])} "
+                     f"| {entry['n_lost']} |")
+    text = "\n".join(lines)
+    algos = result["algorithms"]
+    if chosen in algos and reference in algos:
+        g = goal(algos[chosen], algos[reference])
+        result["goal"] = g
+        yes = (lambda b: "yes" if b else "no")
+        text += (f"\n\nGoal ({chosen} against {reference}, {g['seeds']} and {g['reference_seeds']} seeds"
+                 f"{'' if g['complete'] else f'; incomplete: the goal is stated on {SEEDS_GOAL} seeds each'}): "
+                 f"final ≥ 600 on ≥ 3/4 of seeds {yes(g['ends_600'])}; more successes than {reference} "
+                 f"{yes(g['more_successes'])}, or ≤ half its median frames {yes(g['half_frames'])}; "
+                 f"every successful seed keeps it {yes(g['keeps'])}; met: {yes(g['met'])}.")
+    return text, result
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=Path, help="write the table here (and the numbers beside it as .json)")
+    args = parser.parse_args(argv)
+    text, result = build()
+    if not result["algorithms"]:
+        print(f"no finished runs under {LEARNING}", file=sys.stderr)
+        return 1
+    emit(text, result, args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
