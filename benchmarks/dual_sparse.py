@@ -41,12 +41,18 @@ SEEDS_GOAL = 8  # the goal is stated on 8 seeds of TRPO and Dual TRPO
 SOURCES: dict[str, tuple[str, str]] = {
     "TRPO": ("sparse_ar4_3M", "trpo_cartpole_ar4"),
     "TRPO-EXP RND": ("sparse_ar4_3M", "trpo_rnd_cartpole_ar4"),
-    "Dual TRPO (report sync every 10)": ("sparse_ar4_3M", "dual_cartpole_ar4"),
-    "Dual TRPO + ESS guard 0.9": ("sparse_ar4_3M_ess", "dual_cartpole_ar4"),
-    "Dual TRPO + dense bound (actor sync, KL 0.01)": ("sparse_ar4_3M_bound", "dual_cartpole_ar4"),
+    # the shipped configs/sparse/dual_cartpole_ar4.yaml (its runs: --set dual.ess_min=0.9 on the
+    # config before it shipped the guard, the same settings)
+    "Dual TRPO (shipped: report sync + ESS guard 0.9)": ("sparse_ar4_3M_ess", "dual_cartpole_ar4"),
+    "Dual TRPO, dual.variant report (sync every 10)": ("sparse_ar4_3M", "dual_cartpole_ar4"),
+    # screens (seeds 0-1 at most) on top of the report's variant
+    "screen: + dense bound (actor sync, KL 0.01)": ("sparse_ar4_3M_bound", "dual_cartpole_ar4"),
+    "screen: ESS guard + 8192 frames per batch": ("sparse_ar4_3M_ess_b8192", "dual_cartpole_ar4"),
+    "screen: ESS guard + max_kl 0.01": ("sparse_ar4_3M_ess_kl001", "dual_cartpole_ar4"),
+    "screen: ESS guard + β decayed to 0 by 2M": ("sparse_ar4_3M_ess_decay2M", "dual_cartpole_ar4"),
 }
 REFERENCE = "TRPO"
-CHOSEN = "Dual TRPO + ESS guard 0.9"
+CHOSEN = "Dual TRPO (shipped: report sync + ESS guard 0.9)"
 
 
 def curve(record: dict) -> list[tuple[int, float]]:
