@@ -82,4 +82,20 @@ python benchmarks/learning.py --tag sparse_ar4_3M_nosync --frames 3000000 --seed
 #    5a. the runs that do not depend on the Dual decision (about 8-10 min each solo):
 python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds 0 1 2 3 --set $S \
   --configs sparse/trpo_cartpole_ar4 sparse/trpo_rnd_cartpole_ar4
-#    5c. then the chosen one on seeds 0-7 and TRPO on seeds 4-7 (edit the config / tag first).
+#    5c (session 9). The ESS guard was chosen on seeds 0-1 and ships in configs/sparse/dual_cartpole_ar4.yaml;
+#        its runs keep the tag sparse_ar4_3M_ess (the same settings as the shipped file). The report's
+#        variant is now `--set dual.variant=report` on that file. Screens on top of the guard, seed 1
+#        first (the seed that lost what it found): 8192 frames per batch, max_kl 0.01, beta decayed to 0 by 2M.
+for s in 2 3 4 5 6 7; do
+  python benchmarks/learning.py --tag sparse_ar4_3M_ess --frames 3000000 --seeds $s --set $S --configs sparse/dual_cartpole_ar4
+done
+python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds 4 5 6 7 --set $S --configs sparse/trpo_cartpole_ar4
+#        8192 frames per batch and max_kl 0.01 ran on seed 1 only: both slowed the search (best 268 and
+#        148 at 3M, against 743 found at 0.68M with the guard alone), ruled out before seed 0.
+python benchmarks/learning.py --tag sparse_ar4_3M_ess_b8192 --frames 3000000 --seeds 1 --set $S \
+  collector.frames_per_batch=8192 --configs sparse/dual_cartpole_ar4
+python benchmarks/learning.py --tag sparse_ar4_3M_ess_kl001 --frames 3000000 --seeds 1 --set $S trpo.max_kl=0.01 \
+  --configs sparse/dual_cartpole_ar4
+python benchmarks/learning.py --tag sparse_ar4_3M_ess_decay2M --frames 3000000 --seeds 1 0 --set $S \
+  novelty.beta_decay_frames=2000000 --configs sparse/dual_cartpole_ar4
+#    Table and goal: python benchmarks/dual_sparse.py --out benchmarks/results/dual_sparse.md
