@@ -90,9 +90,11 @@ for s in 2 3 4 5 6 7; do
   python benchmarks/learning.py --tag sparse_ar4_3M_ess --frames 3000000 --seeds $s --set $S --configs sparse/dual_cartpole_ar4
 done
 python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds 4 5 6 7 --set $S --configs sparse/trpo_cartpole_ar4
-#        8192 frames per batch and max_kl 0.01 ran on seed 1 only: both slowed the search (best 268 and
-#        148 at 3M, against 743 found at 0.68M with the guard alone), ruled out before seed 0.
-python benchmarks/learning.py --tag sparse_ar4_3M_ess_b8192 --frames 3000000 --seeds 1 --set $S \
+#        max_kl 0.01 ran on seed 1 only: it slowed the search (best 153 at 3M, against 743 found at
+#        0.68M with the guard alone), ruled out before seed 0. 8192 frames per batch did not find the
+#        reward on seed 1 (best 268) but on seed 0 found it at 0.73M and then held 740-767 to the end,
+#        where every 4096-frame run swings by hundreds: seeds 2-7 measure it.
+python benchmarks/learning.py --tag sparse_ar4_3M_ess_b8192 --frames 3000000 --seeds 0 1 2 3 4 5 6 7 --set $S \
   collector.frames_per_batch=8192 --configs sparse/dual_cartpole_ar4
 python benchmarks/learning.py --tag sparse_ar4_3M_ess_kl001 --frames 3000000 --seeds 1 --set $S trpo.max_kl=0.01 \
   --configs sparse/dual_cartpole_ar4
