@@ -14,7 +14,9 @@ frames, the ``configs/sparse/*_ar4`` configs, 10 final deterministic episodes): 
   (``eval.final_sampled``: the stochastic policy, the one that collected the data);
 * kept: for a seed that reached 600, final >= best / 2 ("a seed that reaches the reward keeps it").
 
-The goal, for the chosen Dual TRPO (:data:`CHOSEN`) against TRPO, each on every seed it has:
+The goal, for each (Dual TRPO, TRPO) pair of :data:`PAIRS` (the two share every learner setting:
+4096 frames per batch as in section 3's levers, and 8192 on session 9's screen), each on every seed
+it has:
 
 * ``ends_600``: the final return is >= 600 on >= 6 of 8 seeds (scaled: >= 3/4 of its seeds,
   and at least 8 seeds before the goal counts as met);
@@ -41,18 +43,21 @@ SEEDS_GOAL = 8  # the goal is stated on 8 seeds of TRPO and Dual TRPO
 SOURCES: dict[str, tuple[str, str]] = {
     "TRPO": ("sparse_ar4_3M", "trpo_cartpole_ar4"),
     "TRPO-EXP RND": ("sparse_ar4_3M", "trpo_rnd_cartpole_ar4"),
+    # the three with 8192 simulator frames per batch (collector.frames_per_batch=8192), session 9
+    "TRPO, 8192 frames per batch": ("sparse_ar4_3M_b8192", "trpo_cartpole_ar4"),
+    "TRPO-EXP RND, 8192 frames per batch": ("sparse_ar4_3M_b8192", "trpo_rnd_cartpole_ar4"),
+    "Dual TRPO + ESS guard, 8192 frames per batch": ("sparse_ar4_3M_ess_b8192", "dual_cartpole_ar4"),
     # the shipped configs/sparse/dual_cartpole_ar4.yaml (its runs: --set dual.ess_min=0.9 on the
     # config before it shipped the guard, the same settings)
     "Dual TRPO (shipped: report sync + ESS guard 0.9)": ("sparse_ar4_3M_ess", "dual_cartpole_ar4"),
     "Dual TRPO, dual.variant report (sync every 10)": ("sparse_ar4_3M", "dual_cartpole_ar4"),
     # screens (seeds 0-1 at most) on top of the report's variant
     "screen: + dense bound (actor sync, KL 0.01)": ("sparse_ar4_3M_bound", "dual_cartpole_ar4"),
-    "screen: ESS guard + 8192 frames per batch": ("sparse_ar4_3M_ess_b8192", "dual_cartpole_ar4"),
     "screen: ESS guard + max_kl 0.01": ("sparse_ar4_3M_ess_kl001", "dual_cartpole_ar4"),
     "screen: ESS guard + β decayed to 0 by 2M": ("sparse_ar4_3M_ess_decay2M", "dual_cartpole_ar4"),
 }
-REFERENCE = "TRPO"
-CHOSEN = "Dual TRPO (shipped: report sync + ESS guard 0.9)"
+PAIRS: list[tuple[str, str]] = [("Dual TRPO (shipped: report sync + ESS guard 0.9)", "TRPO"),
+                                 ("Dual TRPO + ESS guard, 8192 frames per batch", "TRPO, 8192 frames per batch")]
 
 
 def curve(record: dict) -> list[tuple[int, float]]:
@@ -109,7 +114,7 @@ def _fmt(values, spec: str = ".0f") -> str:
     return ", ".join("-" if v is None else (f"{v / 1e6:.2f}M" if spec == "M" else f"{v:{spec}}") for v in values)
 
 
-def build(sources: dict[str, tuple[str, str]] = SOURCES, reference: str = REFERENCE, chosen: str = CHOSEN,
+def build(sources: dict[str, tuple[str, str]] = SOURCES, pairs: list[tuple[str, str]] = PAIRS,
           threshold: float = THRESHOLD) -> tuple[str, dict]:
     lines = ["| algorithm (cartpole-swingup_sparse, 3M frames) | seeds | success (≥ 600 once) "
              "| final ≥ 600 | frames to first success | median | best | final (10 ep.) | sampled final "
@@ -132,9 +137,12 @@ def build(sources: dict[str, tuple[str, str]] = SOURCES, reference: str = REFERE
                      f"| {entry['n_lost']} |")
     text = "\n".join(lines)
     algos = result["algorithms"]
-    if chosen in algos and reference in algos:
+    result["goals"] = {}
+    for chosen, reference in pairs:
+        if chosen not in algos or reference not in algos:
+            continue
         g = goal(algos[chosen], algos[reference])
-        result["goal"] = g
+        result["goals"][f"{chosen} vs {reference}"] = g
         yes = (lambda b: "yes" if b else "no")
         text += (f"\n\nGoal ({chosen} against {reference}, {g['seeds']} and {g['reference_seeds']} seeds"
                  f"{'' if g['complete'] else f'; incomplete: the goal is stated on {SEEDS_GOAL} seeds each'}): "

@@ -42,27 +42,27 @@ def test_goal_needs_eight_seeds_three_quarters_at_600_a_win_over_trpo_and_no_los
         # Dual: 6 of 8 end at 700, found at 100k; TRPO: 2 of 8 find it, at 75k, and keep it
         write(tmp_path / "d", "dual", seed, [0, 0, 0, 700] if seed < 6 else [0, 0, 0, 100])
         write(tmp_path / "t", "trpo", seed, [0, 0, 650, 650] if seed < 2 else [0, 0, 0, 50])
-    text, result = dual_sparse.build(SOURCES, reference="TRPO", chosen="Dual")
-    g = result["goal"]
+    text, result = dual_sparse.build(SOURCES, pairs=[("Dual", "TRPO")])
+    g = result["goals"]["Dual vs TRPO"]
     assert g["complete"] and g["ends_600"] and g["more_successes"] and not g["half_frames"]
     assert g["keeps"] and g["met"]
     assert "| Dual | 0,1,2,3,4,5,6,7 | 6/8 | 6/8 |" in text and "met: yes" in text
     # one of Dual's seeds loses what it found: the goal fails on "keeps"
     write(tmp_path / "d", "dual", 0, [0, 800, 0, 300])
-    _, result = dual_sparse.build(SOURCES, reference="TRPO", chosen="Dual")
-    assert not result["goal"]["keeps"] and not result["goal"]["met"]
+    _, result = dual_sparse.build(SOURCES, pairs=[("Dual", "TRPO")])
+    assert not result["goals"]["Dual vs TRPO"]["keeps"] and not result["goals"]["Dual vs TRPO"]["met"]
     # TRPO succeeds as often but twice as slowly: "half the frames" carries the comparison
     for seed in range(8):
         write(tmp_path / "d", "dual", seed, [700, 700, 700, 700] if seed < 6 else [0, 0, 0, 100])
         write(tmp_path / "t", "trpo", seed, [0, 650, 650, 650] if seed < 6 else [0, 0, 0, 50])
-    _, result = dual_sparse.build(SOURCES, reference="TRPO", chosen="Dual")
-    assert not result["goal"]["more_successes"] and result["goal"]["half_frames"] and result["goal"]["met"]
+    _, result = dual_sparse.build(SOURCES, pairs=[("Dual", "TRPO")])
+    assert not result["goals"]["Dual vs TRPO"]["more_successes"] and result["goals"]["Dual vs TRPO"]["half_frames"] and result["goals"]["Dual vs TRPO"]["met"]
 
 
 def test_fewer_than_eight_seeds_is_reported_incomplete(tmp_path, monkeypatch):
     monkeypatch.setattr(dual_sparse, "LEARNING", tmp_path)
     write(tmp_path / "d", "dual", 0, [0, 700])
     write(tmp_path / "t", "trpo", 0, [0, 10])
-    text, result = dual_sparse.build(SOURCES, reference="TRPO", chosen="Dual")
-    assert result["goal"]["ends_600"] and not result["goal"]["complete"] and not result["goal"]["met"]
+    text, result = dual_sparse.build(SOURCES, pairs=[("Dual", "TRPO")])
+    assert result["goals"]["Dual vs TRPO"]["ends_600"] and not result["goals"]["Dual vs TRPO"]["complete"] and not result["goals"]["Dual vs TRPO"]["met"]
     assert "incomplete" in text
