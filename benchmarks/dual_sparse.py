@@ -15,8 +15,7 @@ frames, the ``configs/sparse/*_ar4`` configs, 10 final deterministic episodes): 
 * kept: for a seed that reached 600, final >= best / 2 ("a seed that reaches the reward keeps it").
 
 The goal, for each (Dual TRPO, TRPO) pair of :data:`PAIRS` (the two share every learner setting:
-4096 frames per batch as in section 3's levers, and 8192 on session 9's screen), each on every seed
-it has:
+the shipped 8192 frames per batch, and the 4096 of section 3's levers), on the seeds both have:
 
 * ``ends_600``: the final return is >= 600 on >= 6 of 8 seeds (scaled: >= 3/4 of its seeds,
   and at least 8 seeds before the goal counts as met);
@@ -41,23 +40,23 @@ from dual_screen import runs as load  # noqa: E402
 THRESHOLD = 600.0  # cartpole-swingup_sparse's success threshold (issue 16)
 SEEDS_GOAL = 8  # the goal is stated on 8 seeds of TRPO and Dual TRPO
 SOURCES: dict[str, tuple[str, str]] = {
-    "TRPO": ("sparse_ar4_3M", "trpo_cartpole_ar4"),
-    "TRPO-EXP RND": ("sparse_ar4_3M", "trpo_rnd_cartpole_ar4"),
-    # the three with 8192 simulator frames per batch (collector.frames_per_batch=8192), session 9
-    "TRPO, 8192 frames per batch": ("sparse_ar4_3M_b8192", "trpo_cartpole_ar4"),
-    "TRPO-EXP RND, 8192 frames per batch": ("sparse_ar4_3M_b8192", "trpo_rnd_cartpole_ar4"),
-    "Dual TRPO + ESS guard, 8192 frames per batch": ("sparse_ar4_3M_ess_b8192", "dual_cartpole_ar4"),
-    # the shipped configs/sparse/dual_cartpole_ar4.yaml (its runs: --set dual.ess_min=0.9 on the
-    # config before it shipped the guard, the same settings)
-    "Dual TRPO (shipped: report sync + ESS guard 0.9)": ("sparse_ar4_3M_ess", "dual_cartpole_ar4"),
-    "Dual TRPO, dual.variant report (sync every 10)": ("sparse_ar4_3M", "dual_cartpole_ar4"),
-    # screens (seeds 0-1 at most) on top of the report's variant
-    "screen: + dense bound (actor sync, KL 0.01)": ("sparse_ar4_3M_bound", "dual_cartpole_ar4"),
-    "screen: ESS guard + max_kl 0.01": ("sparse_ar4_3M_ess_kl001", "dual_cartpole_ar4"),
-    "screen: ESS guard + β decayed to 0 by 2M": ("sparse_ar4_3M_ess_decay2M", "dual_cartpole_ar4"),
+    # the shipped configs/sparse/*_cartpole_ar4.yaml (session 9: 8192 frames per batch; Dual TRPO
+    # with dual.ess_min 0.9). Their runs: --set collector.frames_per_batch=8192 (and
+    # dual.ess_min=0.9) on the files before they shipped those values, the same settings.
+    "TRPO (shipped, 8192 frames per batch)": ("sparse_ar4_3M_b8192", "trpo_cartpole_ar4"),
+    "TRPO-EXP RND (shipped, 8192)": ("sparse_ar4_3M_b8192", "trpo_rnd_cartpole_ar4"),
+    "Dual TRPO (shipped: ESS guard 0.9, 8192)": ("sparse_ar4_3M_ess_b8192", "dual_cartpole_ar4"),
+    # 4096 frames per batch (section 3's levers, the sparse configs until session 9)
+    "TRPO, 4096 frames per batch": ("sparse_ar4_3M", "trpo_cartpole_ar4"),
+    "Dual TRPO + ESS guard, 4096": ("sparse_ar4_3M_ess", "dual_cartpole_ar4"),
+    "Dual TRPO, report variant (sync every 10), 4096": ("sparse_ar4_3M", "dual_cartpole_ar4"),
+    # screens at 4096, seeds 0-1 at most: on top of the report variant (bound), of the guard (others)
+    "screen 4096: report + dense bound (actor sync, KL 0.01)": ("sparse_ar4_3M_bound", "dual_cartpole_ar4"),
+    "screen 4096: guard + max_kl 0.01": ("sparse_ar4_3M_ess_kl001", "dual_cartpole_ar4"),
+    "screen 4096: guard + β decayed to 0 by 2M": ("sparse_ar4_3M_ess_decay2M", "dual_cartpole_ar4"),
 }
-PAIRS: list[tuple[str, str]] = [("Dual TRPO (shipped: report sync + ESS guard 0.9)", "TRPO"),
-                                 ("Dual TRPO + ESS guard, 8192 frames per batch", "TRPO, 8192 frames per batch")]
+PAIRS: list[tuple[str, str]] = [("Dual TRPO (shipped: ESS guard 0.9, 8192)", "TRPO (shipped, 8192 frames per batch)"),
+                                 ("Dual TRPO + ESS guard, 4096", "TRPO, 4096 frames per batch")]
 
 
 def curve(record: dict) -> list[tuple[int, float]]:
@@ -141,10 +140,13 @@ def build(sources: dict[str, tuple[str, str]] = SOURCES, pairs: list[tuple[str, 
     for chosen, reference in pairs:
         if chosen not in algos or reference not in algos:
             continue
-        g = goal(algos[chosen], algos[reference])
+        # on the seeds both have, so that counts of successes compare like with like
+        common = sorted(set(algos[chosen]["seeds"]) & set(algos[reference]["seeds"]))
+        found = {name: load(LEARNING / sources[name][0], sources[name][1]) for name in (chosen, reference)}
+        g = goal(*(summarise({s: found[name][s] for s in common}, threshold) for name in (chosen, reference)))
         result["goals"][f"{chosen} vs {reference}"] = g
         yes = (lambda b: "yes" if b else "no")
-        text += (f"\n\nGoal ({chosen} against {reference}, {g['seeds']} and {g['reference_seeds']} seeds"
+        text += (f"\n\nGoal ({chosen} against {reference}, on the {g['seeds']} seeds both have"
                  f"{'' if g['complete'] else f'; incomplete: the goal is stated on {SEEDS_GOAL} seeds each'}): "
                  f"final ≥ 600 on ≥ 3/4 of seeds {yes(g['ends_600'])}; more successes than {reference} "
                  f"{yes(g['more_successes'])}, or ≤ half its median frames {yes(g['half_frames'])}; "

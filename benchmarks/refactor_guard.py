@@ -45,9 +45,11 @@ CASES = {
     "ppo_hopper": ("configs/ppo_hopper.yaml", []),  # sets its own lambda 0.95
     "trpo_nrnd_hopper": ("configs/trpo_nrnd_hopper.yaml", [*_RECORDED]),
     "dual_hopper": ("configs/dual_hopper.yaml", [*_RECORDED, "dual.variant=report"]),
-    # recorded before the sparse config shipped dual.ess_min 0.9 (session 9): the report's variant
+    # recorded before the sparse configs shipped dual.ess_min 0.9 and 8192 frames per batch
+    # (session 9): the report's variant on 4096-frame batches
     "dual_cartpole_ar4": ("configs/sparse/dual_cartpole_ar4.yaml",
-                          [*_RECORDED, "novelty.warmup_frames=4096", "dual.variant=report"]),
+                          [*_RECORDED, "novelty.warmup_frames=4096", "dual.variant=report",
+                           "collector.frames_per_batch=4096"]),
 }
 SUMMARY_KEYS = ("frames", "iterations", "final_eval_return_mean", "final_eval_returns", "final_eval_lengths")
 

@@ -66,3 +66,16 @@ def test_fewer_than_eight_seeds_is_reported_incomplete(tmp_path, monkeypatch):
     text, result = dual_sparse.build(SOURCES, pairs=[("Dual", "TRPO")])
     assert result["goals"]["Dual vs TRPO"]["ends_600"] and not result["goals"]["Dual vs TRPO"]["complete"] and not result["goals"]["Dual vs TRPO"]["met"]
     assert "incomplete" in text
+
+
+def test_goal_counts_successes_on_the_seeds_both_have(tmp_path, monkeypatch):
+    """Dual with 3 seeds (2 successes) against TRPO with 1 (1 success): compared on seed 0 alone."""
+    monkeypatch.setattr(dual_sparse, "LEARNING", tmp_path)
+    for seed in (0, 1, 2):
+        write(tmp_path / "d", "dual", seed, [0, 700] if seed < 2 else [0, 10])
+    write(tmp_path / "t", "trpo", 0, [0, 650])
+    text, result = dual_sparse.build(SOURCES, pairs=[("Dual", "TRPO")])
+    g = result["goals"]["Dual vs TRPO"]
+    assert g["seeds"] == 1 and g["reference_seeds"] == 1
+    assert not g["more_successes"]  # 1 of 1 against 1 of 1, not 2 against 1
+    assert result["algorithms"]["Dual"]["n_success"] == 2  # the table row keeps every seed
