@@ -69,35 +69,38 @@ done
 #        shipped sparse config (the report's sync every 10), the ESS guard (section 3's collapse
 #        had ESS 0.60), the dense default's sync (actor only, bound 0.01), then no scheduled sync
 #        (mu keeps what it found; that collapse was a sync copying a broken target):
+#        (The sparse configs of then: 4096 frames per batch and no guard, pinned below since session 9.)
 S="eval.final_episodes=10"
+B="collector.frames_per_batch=4096"
 for s in 0 1; do
-  python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds $s --set $S --configs sparse/dual_cartpole_ar4
-  python benchmarks/learning.py --tag sparse_ar4_3M_ess --frames 3000000 --seeds $s --set $S dual.ess_min=0.9 \
+  python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds $s --set $S $B dual.variant=report \
     --configs sparse/dual_cartpole_ar4
-  python benchmarks/learning.py --tag sparse_ar4_3M_bound --frames 3000000 --seeds $s --set $S dual.sync_critic=false \
-    dual.sync_kl=0.01 --configs sparse/dual_cartpole_ar4
+  python benchmarks/learning.py --tag sparse_ar4_3M_ess --frames 3000000 --seeds $s --set $S $B dual.ess_min=0.9 \
+    --configs sparse/dual_cartpole_ar4
+  python benchmarks/learning.py --tag sparse_ar4_3M_bound --frames 3000000 --seeds $s --set $S $B dual.ess_min=null \
+    dual.sync_critic=false dual.sync_kl=0.01 --configs sparse/dual_cartpole_ar4
 done
-python benchmarks/learning.py --tag sparse_ar4_3M_nosync --frames 3000000 --seeds 0 1 --set $S dual.sync_every=null \
-  --configs sparse/dual_cartpole_ar4
-#    5a. the runs that do not depend on the Dual decision (about 8-10 min each solo):
-python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds 0 1 2 3 --set $S \
+python benchmarks/learning.py --tag sparse_ar4_3M_nosync --frames 3000000 --seeds 0 1 --set $S $B dual.ess_min=null \
+  dual.sync_every=null --configs sparse/dual_cartpole_ar4
+#    5a. the runs that do not depend on the Dual decision (about 8-10 min each solo). Session 9 ran TRPO's
+#        seeds 0-3 here and not TRPO-EXP's, nor nosync above: the campaign moved to 8192 frames (5c).
+python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds 0 1 2 3 --set $S $B \
   --configs sparse/trpo_cartpole_ar4 sparse/trpo_rnd_cartpole_ar4
-#    5c (session 9). The ESS guard was chosen on seeds 0-1 and ships in configs/sparse/dual_cartpole_ar4.yaml;
-#        its runs keep the tag sparse_ar4_3M_ess (the same settings as the shipped file). The report's
-#        variant is now `--set dual.variant=report` on that file. Screens on top of the guard, seed 1
-#        first (the seed that lost what it found): 8192 frames per batch, max_kl 0.01, beta decayed to 0 by 2M.
-for s in 2 3 4 5 6 7; do
-  python benchmarks/learning.py --tag sparse_ar4_3M_ess --frames 3000000 --seeds $s --set $S --configs sparse/dual_cartpole_ar4
-done
-python benchmarks/learning.py --tag sparse_ar4_3M --frames 3000000 --seeds 4 5 6 7 --set $S --configs sparse/trpo_cartpole_ar4
-#        max_kl 0.01 ran on seed 1 only: it slowed the search (best 153 at 3M, against 743 found at
-#        0.68M with the guard alone), ruled out before seed 0. 8192 frames per batch did not find the
-#        reward on seed 1 (best 268) but on seed 0 found it at 0.73M and then held 740-767 to the end,
-#        where every 4096-frame run swings by hundreds: seeds 2-7 measure it.
+#    5c (session 9). The ESS guard was chosen at 4096 frames per batch on seeds 0-1 and ships in
+#        configs/sparse/dual_cartpole_ar4.yaml (the report's variant: --set dual.variant=report). The guard's
+#        4096-frame runs (tag sparse_ar4_3M_ess, seeds 0-3) and TRPO's (sparse_ar4_3M, seeds 0-3) showed the
+#        learner losing what it found; screens on top of the guard, seed 1 first (it lost its success):
+#        max_kl 0.01 (seed 1 only: slower search, ruled out), beta decayed to 0 by 2M (seeds 1, 0: no better),
+#        8192 frames per batch (seed 0 held 740-767). Then every method at 8192, which now ships in
+#        configs/sparse/task_cartpole_ar4.yaml (these runs set it on the command line, before it shipped):
+python benchmarks/learning.py --tag sparse_ar4_3M_ess --frames 3000000 --seeds 0 1 2 3 --set $S $B --configs sparse/dual_cartpole_ar4
+python benchmarks/learning.py --tag sparse_ar4_3M_ess_kl001 --frames 3000000 --seeds 1 --set $S $B trpo.max_kl=0.01 --configs sparse/dual_cartpole_ar4
+python benchmarks/learning.py --tag sparse_ar4_3M_ess_decay2M --frames 3000000 --seeds 1 0 --set $S \
+  novelty.beta_decay_frames=2000000 $B --configs sparse/dual_cartpole_ar4
 python benchmarks/learning.py --tag sparse_ar4_3M_ess_b8192 --frames 3000000 --seeds 0 1 2 3 4 5 6 7 --set $S \
   collector.frames_per_batch=8192 --configs sparse/dual_cartpole_ar4
-python benchmarks/learning.py --tag sparse_ar4_3M_ess_kl001 --frames 3000000 --seeds 1 --set $S trpo.max_kl=0.01 \
-  --configs sparse/dual_cartpole_ar4
-python benchmarks/learning.py --tag sparse_ar4_3M_ess_decay2M --frames 3000000 --seeds 1 0 --set $S \
-  novelty.beta_decay_frames=2000000 --configs sparse/dual_cartpole_ar4
+python benchmarks/learning.py --tag sparse_ar4_3M_b8192 --frames 3000000 --seeds 0 1 2 3 4 5 6 7 --set $S \
+  collector.frames_per_batch=8192 --configs sparse/trpo_cartpole_ar4
+python benchmarks/learning.py --tag sparse_ar4_3M_b8192 --frames 3000000 --seeds 0 1 2 3 --set $S \
+  collector.frames_per_batch=8192 --configs sparse/trpo_rnd_cartpole_ar4
 #    Table and goal: python benchmarks/dual_sparse.py --out benchmarks/results/dual_sparse.md
