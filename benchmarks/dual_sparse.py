@@ -97,16 +97,15 @@ def summarise(found: dict[int, dict], threshold: float = THRESHOLD) -> dict:
 
 
 def goal(chosen: dict, reference: dict, seeds_goal: int = SEEDS_GOAL) -> dict:
-    n = len(chosen["seeds"])
+    n, n_ref = len(chosen["seeds"]), len(reference["seeds"])
     ends = chosen["n_ends_above"] >= 0.75 * n if n else False
     more = chosen["n_success"] > reference["n_success"]
     ref_median, median = reference["median_frames_to_success"], chosen["median_frames_to_success"]
     faster = median is not None and ref_median is not None and median <= ref_median / 2
-    return {"seeds": n, "reference_seeds": len(reference["seeds"]), "complete": n >= seeds_goal
-            and len(reference["seeds"]) >= seeds_goal, "ends_600": ends, "more_successes": more,
-            "half_frames": faster, "beats_trpo": more or faster, "keeps": chosen["n_lost"] == 0,
-            "met": n >= seeds_goal and len(reference["seeds"]) >= seeds_goal and ends and (more or faster)
-            and chosen["n_lost"] == 0}
+    complete, keeps = n >= seeds_goal and n_ref >= seeds_goal, chosen["n_lost"] == 0
+    return {"seeds": n, "reference_seeds": n_ref, "complete": complete, "ends_600": ends,
+            "more_successes": more, "half_frames": faster, "beats_trpo": more or faster, "keeps": keeps,
+            "met": complete and ends and (more or faster) and keeps}
 
 
 def _fmt(values, spec: str = ".0f") -> str:
