@@ -22,7 +22,6 @@ The goal, checked on the seeds every β of an algorithm has finished:
 """
 from __future__ import annotations
 
-import argparse
 import statistics
 import sys
 from pathlib import Path
@@ -30,7 +29,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from dual_final import emit, final, last5  # noqa: E402
+from dual_final import final, last5, table_main  # noqa: E402
 from dual_screen import LEARNING  # noqa: E402
 from dual_screen import runs as load  # noqa: E402
 
@@ -110,15 +109,7 @@ def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", type=Path, help="write the table here (and the numbers beside it as .json)")
-    args = parser.parse_args(argv)
-    text, result = build()
-    if not any(entry["betas"] for entry in result["algorithms"].values()):
-        print(f"no finished runs under {LEARNING}", file=sys.stderr)
-        return 1
-    emit(text, result, args.out)
-    return 0
+    return table_main(__doc__, build, lambda result: not any(entry["betas"] for entry in result["algorithms"].values()), argv)
 
 
 if __name__ == "__main__":

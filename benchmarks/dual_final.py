@@ -140,6 +140,20 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def table_main(doc: str, build, empty, argv: list[str] | None = None) -> int:
+    """The command line of a table with no options but ``--out``: ``build()`` -> (text, result);
+    exit 1 with a message when ``empty(result)`` (no finished runs), else :func:`emit`."""
+    parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=Path, help="write the table here (and the numbers beside it as .json)")
+    args = parser.parse_args(argv)
+    text, result = build()
+    if empty(result):
+        print(f"no finished runs under {LEARNING}", file=sys.stderr)
+        return 1
+    emit(text, result, args.out)
+    return 0
+
+
 def emit(text: str, result: dict, out: Path | None) -> None:
     """Print the table; with ``out``, also write it there and the numbers beside it as .json."""
     print(text)

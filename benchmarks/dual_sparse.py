@@ -25,7 +25,6 @@ the shipped 8192 frames per batch, and the 4096 of section 3's levers), on the s
 """
 from __future__ import annotations
 
-import argparse
 import statistics
 import sys
 from pathlib import Path
@@ -33,7 +32,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from dual_final import emit, final  # noqa: E402
+from dual_final import final, table_main  # noqa: E402
 from dual_screen import LEARNING  # noqa: E402
 from dual_screen import runs as load  # noqa: E402
 
@@ -154,15 +153,7 @@ def build(sources: dict[str, tuple[str, str]] = SOURCES, pairs: list[tuple[str, 
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", type=Path, help="write the table here (and the numbers beside it as .json)")
-    args = parser.parse_args(argv)
-    text, result = build()
-    if not result["algorithms"]:
-        print(f"no finished runs under {LEARNING}", file=sys.stderr)
-        return 1
-    emit(text, result, args.out)
-    return 0
+    return table_main(__doc__, build, lambda result: not result["algorithms"], argv)
 
 
 if __name__ == "__main__":
