@@ -109,7 +109,8 @@ def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
 
 
 def main(argv: list[str] | None = None) -> int:
-    return table_main(__doc__, build, lambda result: not any(entry["betas"] for entry in result["algorithms"].values()), argv)
+    return table_main(__doc__, build, lambda result: not any(e["betas"] for e in result["algorithms"].values()),
+                      argv)
 
 
 if __name__ == "__main__":

@@ -117,8 +117,9 @@ def build(sources: dict[str, tuple[str, str]] = SOURCES, pairs: list[tuple[str, 
              "| final ≥ 600 | frames to first success | median | best | final (10 ep.) | sampled final "
              "| lost (final < best/2) |", "|---|---|---|---|---|---|---|---|---|---|"]
     result: dict = {"threshold": threshold, "algorithms": {}}
+    loaded = {name: load(LEARNING / tag, stem) for name, (tag, stem) in sources.items()}
     for name, (tag, stem) in sources.items():
-        found = load(LEARNING / tag, stem)
+        found = loaded[name]
         if not found:
             continue
         entry = summarise(found, threshold)
@@ -140,8 +141,7 @@ def build(sources: dict[str, tuple[str, str]] = SOURCES, pairs: list[tuple[str, 
             continue
         # on the seeds both have, so that counts of successes compare like with like
         common = sorted(set(algos[chosen]["seeds"]) & set(algos[reference]["seeds"]))
-        found = {name: load(LEARNING / sources[name][0], sources[name][1]) for name in (chosen, reference)}
-        g = goal(*(summarise({s: found[name][s] for s in common}, threshold) for name in (chosen, reference)))
+        g = goal(*(summarise({s: loaded[name][s] for s in common}, threshold) for name in (chosen, reference)))
         result["goals"][f"{chosen} vs {reference}"] = g
         yes = (lambda b: "yes" if b else "no")
         text += (f"\n\nGoal ({chosen} against {reference}, on the {g['seeds']} seeds both have"
