@@ -140,17 +140,21 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def table_main(doc: str, build, empty, argv: list[str] | None = None) -> int:
-    """The command line of a table with no options but ``--out``: ``build()`` -> (text, result);
-    exit 1 with a message when ``empty(result)`` (no finished runs), else :func:`emit`."""
+def table_main(doc: str, build, empty, argv: list[str] | None = None, add_arguments=None) -> int:
+    """The command line of a table: ``--out``, plus whatever ``add_arguments(parser)`` adds, whose
+    values ``build(**options)`` -> (text, result) receives; exit 1 with a message when
+    ``empty(result)`` (no finished runs), else :func:`emit`."""
     parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, help="write the table here (and the numbers beside it as .json)")
-    args = parser.parse_args(argv)
-    text, result = build()
+    if add_arguments is not None:
+        add_arguments(parser)
+    options = vars(parser.parse_args(argv))
+    out = options.pop("out")
+    text, result = build(**options)
     if empty(result):
         print(f"no finished runs under {LEARNING}", file=sys.stderr)
         return 1
-    emit(text, result, args.out)
+    emit(text, result, out)
     return 0
 
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env python
 """Issue 16's sparse benchmark: TRPO, TRPO-EXP (RND) and Dual TRPO on cartpole-swingup_sparse, and the goal.
 
-    python benchmarks/dual_sparse.py [--out benchmarks/results/dual_sparse.md]
+    python benchmarks/dual_sparse.py [--task cartpole] [--out benchmarks/results/dual_sparse.md]
+    python benchmarks/dual_sparse.py --task pendulum --out benchmarks/results/dual_sparse_pendulum.md
 
 Reads the per-run JSON of ``benchmarks/learning.py`` (``run_dual.sh`` step 5; 3M simulator
 frames, the ``configs/sparse/*_ar4`` configs, 10 final deterministic episodes): the runs of
@@ -13,6 +14,10 @@ frames, the ``configs/sparse/*_ar4`` configs, 10 final deterministic episodes): 
 * final: the final deterministic evaluation (10 episodes), and beside it the sampled one
   (``eval.final_sampled``: the stochastic policy, the one that collected the data);
 * kept: for a seed that reached 600, final >= best / 2 ("a seed that reaches the reward keeps it").
+
+``--task pendulum`` reads the stretch task instead (dm-control pendulum-swingup, threshold 400,
+4 seeds of TRPO and Dual TRPO; :data:`TASKS`): the same table, and the same comparison, which the
+issue reports there but does not set as a goal.
 
 The goal, for each (Dual TRPO, TRPO) pair of :data:`PAIRS` (the two share every learner setting:
 the shipped 8192 frames per batch, and the 4096 of section 3's levers), on the seeds both have:
@@ -56,6 +61,17 @@ SOURCES: dict[str, tuple[str, str]] = {
 }
 PAIRS: list[tuple[str, str]] = [("Dual TRPO (shipped: ESS guard 0.9, 8192)", "TRPO (shipped, 8192 frames per batch)"),
                                  ("Dual TRPO + ESS guard, 4096", "TRPO, 4096 frames per batch")]
+# the stretch task: configs/sparse/{trpo,dual}_pendulum_ar4.yaml, the cartpole learner settings
+PENDULUM_SOURCES: dict[str, tuple[str, str]] = {
+    "TRPO (8192 frames per batch)": ("sparse_pend_ar4_3M", "trpo_pendulum_ar4"),
+    "Dual TRPO (ESS guard 0.9, 8192)": ("sparse_pend_ar4_3M", "dual_pendulum_ar4"),
+}
+# --task: (title, success threshold, seeds the comparison is stated on, sources, pairs)
+TASKS: dict[str, tuple[str, float, int, dict, list]] = {
+    "cartpole": ("cartpole-swingup_sparse", THRESHOLD, SEEDS_GOAL, SOURCES, PAIRS),
+    "pendulum": ("pendulum-swingup (stretch)", 400.0, 4, PENDULUM_SOURCES,
+                 [("Dual TRPO (ESS guard 0.9, 8192)", "TRPO (8192 frames per batch)")]),
+}
 
 
 def curve(record: dict) -> list[tuple[int, float]]:
@@ -112,11 +128,13 @@ def _fmt(values, spec: str = ".0f") -> str:
 
 
 def build(sources: dict[str, tuple[str, str]] = SOURCES, pairs: list[tuple[str, str]] = PAIRS,
-          threshold: float = THRESHOLD) -> tuple[str, dict]:
-    lines = ["| algorithm (cartpole-swingup_sparse, 3M frames) | seeds | success (≥ 600 once) "
-             "| final ≥ 600 | frames to first success | median | best | final (10 ep.) | sampled final "
+          threshold: float = THRESHOLD, title: str = "cartpole-swingup_sparse",
+          seeds_goal: int = SEEDS_GOAL) -> tuple[str, dict]:
+    t = f"{threshold:g}"
+    lines = [f"| algorithm ({title}, 3M frames) | seeds | success (≥ {t} once) "
+             f"| final ≥ {t} | frames to first success | median | best | final (10 ep.) | sampled final "
              "| lost (final < best/2) |", "|---|---|---|---|---|---|---|---|---|---|"]
-    result: dict = {"threshold": threshold, "algorithms": {}}
+    result: dict = {"task": title, "threshold": threshold, "algorithms": {}}
     loaded = {name: load(LEARNING / tag, stem) for name, (tag, stem) in sources.items()}
     for name, (tag, stem) in sources.items():
         found = loaded[name]
@@ -141,19 +159,28 @@ def build(sources: dict[str, tuple[str, str]] = SOURCES, pairs: list[tuple[str, 
             continue
         # on the seeds both have, so that counts of successes compare like with like
         common = sorted(set(algos[chosen]["seeds"]) & set(algos[reference]["seeds"]))
-        g = goal(*(summarise({s: loaded[name][s] for s in common}, threshold) for name in (chosen, reference)))
+        g = goal(*(summarise({s: loaded[name][s] for s in common}, threshold) for name in (chosen, reference)),
+                 seeds_goal=seeds_goal)
         result["goals"][f"{chosen} vs {reference}"] = g
         yes = (lambda b: "yes" if b else "no")
         text += (f"\n\nGoal ({chosen} against {reference}, on the {g['seeds']} seeds both have"
-                 f"{'' if g['complete'] else f'; incomplete: the goal is stated on {SEEDS_GOAL} seeds each'}): "
-                 f"final ≥ 600 on ≥ 3/4 of seeds {yes(g['ends_600'])}; more successes than {reference} "
+                 f"{'' if g['complete'] else f'; incomplete: the goal is stated on {seeds_goal} seeds each'}): "
+                 f"final ≥ {t} on ≥ 3/4 of seeds {yes(g['ends_600'])}; more successes than {reference} "
                  f"{yes(g['more_successes'])}, or ≤ half its median frames {yes(g['half_frames'])}; "
                  f"every successful seed keeps it {yes(g['keeps'])}; met: {yes(g['met'])}.")
     return text, result
 
 
+def build_task(task: str = "cartpole") -> tuple[str, dict]:
+    """:func:`build` on one of :data:`TASKS`."""
+    title, threshold, seeds_goal, sources, pairs = TASKS[task]
+    return build(sources, pairs, threshold, title, seeds_goal)
+
+
 def main(argv: list[str] | None = None) -> int:
-    return table_main(__doc__, build, lambda result: not result["algorithms"], argv)
+    return table_main(__doc__, build_task, lambda result: not result["algorithms"], argv,
+                      lambda parser: parser.add_argument("--task", choices=sorted(TASKS), default="cartpole",
+                                                         help="which sparse task's runs (default cartpole)"))
 
 
 if __name__ == "__main__":

@@ -69,3 +69,16 @@ def test_sparse_dual_config_is_the_reports_sync_plus_the_ess_guard():
     assert shipped.dual.ess_min == 0.9 and report.dual.ess_min is None
     assert dataclasses.replace(shipped.dual, ess_min=None, variant="report") == report.dual
     assert dataclasses.replace(shipped, dual=report.dual) == report
+
+
+@pytest.mark.parametrize("algorithm", ["trpo", "dual"])
+def test_pendulum_stretch_configs_are_the_cartpole_ones_with_the_task_swapped(algorithm):
+    """configs/sparse/*_pendulum_ar4.yaml (issue 16's stretch task): every setting of the shipped
+    cartpole-swingup_sparse config but the task's name."""
+    sparse = CONFIGS[0].parent / "sparse"
+    pendulum = load_config(str(sparse / f"{algorithm}_pendulum_ar4.yaml"), [])
+    cartpole = load_config(str(sparse / f"{algorithm}_cartpole_ar4.yaml"), [])
+    assert pendulum.env.backend == "dmc" and pendulum.env.name == "pendulum-swingup"
+    swapped = dataclasses.replace(pendulum, env=dataclasses.replace(pendulum.env, name=cartpole.env.name),
+                                  output_dir=cartpole.output_dir)  # the default run directory names the task
+    assert swapped == cartpole

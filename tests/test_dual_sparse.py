@@ -79,3 +79,22 @@ def test_goal_counts_successes_on_the_seeds_both_have(tmp_path, monkeypatch):
     assert g["seeds"] == 1 and g["reference_seeds"] == 1
     assert not g["more_successes"]  # 1 of 1 against 1 of 1, not 2 against 1
     assert result["algorithms"]["Dual"]["n_success"] == 2  # the table row keeps every seed
+
+
+def test_pendulum_task_reads_its_own_runs_with_threshold_400_on_4_seeds(tmp_path, monkeypatch):
+    """``--task pendulum``: the stretch task's sources, success at 400 (not 600), stated on 4 seeds."""
+    monkeypatch.setattr(dual_sparse, "LEARNING", tmp_path)
+    for seed in range(4):
+        write(tmp_path / "sparse_pend_ar4_3M", "dual_pendulum_ar4", seed, [0, 450, 500] if seed < 3 else [0, 0, 10])
+        write(tmp_path / "sparse_pend_ar4_3M", "trpo_pendulum_ar4", seed, [0, 0, 0, 420] if seed < 1 else [0, 0, 0, 5])
+    out = tmp_path / "pendulum.md"
+    assert dual_sparse.main(["--task", "pendulum", "--out", str(out)]) == 0
+    result = json.loads(out.with_suffix(".json").read_text())
+    assert result["threshold"] == 400 and result["task"].startswith("pendulum-swingup")
+    dual = result["algorithms"]["Dual TRPO (ESS guard 0.9, 8192)"]
+    assert dual["n_success"] == 3 and dual["n_ends_above"] == 3 and dual["median_frames_to_success"] == 50_000
+    (g,) = result["goals"].values()
+    assert g["complete"] and g["ends_600"] and g["more_successes"] and g["met"]
+    assert "success (≥ 400 once)" in out.read_text() and "final ≥ 400 on ≥ 3/4" in out.read_text()
+    # the cartpole table has none of these runs
+    assert dual_sparse.main(["--task", "cartpole"]) == 1

@@ -1,0 +1,2 @@
+base: task_pendulum_ar4.yaml
+algorithm: trpo
