@@ -214,7 +214,8 @@ def test_dual_variant_report_is_the_report_algorithm_over_any_file(tmp_path):
 
 def test_target_entropy_penalty_and_noise_keeping_sync_in_a_real_dm_control_run(tmp_path):
     """cartpole-swingup_sparse with a sync every iteration: under the penalty π's noise falls
-    faster than without it, and with ``sync_log_std: false`` μ keeps a noise of its own."""
+    faster than without it, and with ``sync_log_std: false`` μ keeps a noise of its own, which
+    μ's entropy bonus (``dual.behavior_entropy_coef``) holds above the plain run's."""
     from curiosity_rl.training.config import ConfigError, load_config
     from curiosity_rl.training.loop import train
     from test_train_pipeline import ROOT, read_metrics
@@ -223,7 +224,8 @@ def test_target_entropy_penalty_and_noise_keeping_sync_in_a_real_dm_control_run(
               "novelty.warmup_frames=0", "eval.episodes=1", "eval.every_frames=1024", "eval.final_sampled=false",
               "logger.progress_bar=false", "value.epochs=1", "dual.sync_every=1"]
     runs = {}
-    for name, extra in (("plain", []), ("penalty", ["dual.target_entropy_coef=1.0", "dual.sync_log_std=false"])):
+    for name, extra in (("plain", []), ("penalty", ["dual.target_entropy_coef=1.0", "dual.sync_log_std=false"]),
+                        ("bonus", ["dual.behavior_entropy_coef=1.0", "dual.sync_log_std=false"])):
         cfg = load_config(str(ROOT / "configs" / "sparse" / "dual_cartpole.yaml"),
                           common + extra + [f"output_dir={tmp_path / name}"])
         train(cfg)
@@ -233,6 +235,9 @@ def test_target_entropy_penalty_and_noise_keeping_sync_in_a_real_dm_control_run(
     assert pi["penalty"][-1] < pi["plain"][-1] and pi["penalty"][-1] < 1.0
     assert mu["plain"] == pi["plain"]  # a full sync every iteration: μ's noise is π's
     assert all(m > p for m, p in zip(mu["penalty"], pi["penalty"]))  # μ keeps its own, larger noise
+    assert mu["bonus"][-1] > mu["plain"][-1]  # μ's entropy bonus holds its noise up
+    with pytest.raises(ConfigError, match="dual.behavior_entropy_coef"):
+        load_config(str(ROOT / "configs" / "dual_hopper.yaml"), ["dual.behavior_entropy_coef=-1"])
     with pytest.raises(ConfigError, match="dual.target_entropy_coef"):
         load_config(str(ROOT / "configs" / "dual_hopper.yaml"), ["dual.target_entropy_coef=-1"])
 

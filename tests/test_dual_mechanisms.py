@@ -210,6 +210,53 @@ def test_zero_entropy_coefficient_and_full_sync_are_the_report_exactly():
     assert torch.equal(steps[0], steps[1])
 
 
+def test_behavior_entropy_bonus_raises_mu_noise_inside_its_trust_region_and_leaves_pi_alone():
+    stds, targets = {}, {}
+    for coef in (0.0, 1.0):
+        loss = make_dual(behavior_entropy_coef=coef)
+        td = batch_with_advantages(loss)
+        info = loss.trust_region_step(td)
+        assert info["behavior_accepted"]
+        assert float(info["behavior_kl"]) <= loss.behavior_loss.max_kl + 1e-12
+        stds[coef] = float(loss.behavior_actor.module[0].module.log_std.exp().mean())
+        targets[coef] = torch.cat([p.detach().reshape(-1) for p in loss.target_actor.parameters()])
+    assert stds[1.0] > stds[0.0]
+    assert torch.equal(targets[0.0], targets[1.0])  # π's step does not see μ's bonus
+
+
+def test_behavior_penalty_is_the_kl_penalty_minus_the_entropy_bonus_in_closed_form():
+    loss = make_dual(behavior_kl_coef=0.5, behavior_entropy_coef=0.2)
+    perturb(loss.target_actor, seed=3)
+    td = collect(loss.behavior_actor).reshape(-1)
+    penalty = loss._behavior_penalty(td)
+    mu = loss.behavior_loss.get_dist(td)
+    with torch.no_grad():
+        pi = loss.target_loss.get_dist(td)
+    m1, s1, m2, s2 = mu.mean, mu.stddev, pi.mean, pi.stddev
+    kl = (torch.log(s2 / s1) + (s1**2 + (m1 - m2) ** 2) / (2 * s2**2) - 0.5).sum(-1).mean()
+    entropy = (torch.log(s1) + 0.5 * (1 + math.log(2 * math.pi))).sum(-1).mean()
+    torch.testing.assert_close(penalty(mu), 0.5 * kl - 0.2 * entropy, rtol=1e-10, atol=1e-12)
+    # the bonus alone: d(-c·H)/d log s_d = -c for a state-independent std
+    alone = make_dual(behavior_entropy_coef=0.2)
+    log_std = alone.behavior_actor.module[0].module.log_std
+    (grad,) = torch.autograd.grad(alone._behavior_penalty(td)(alone.behavior_loss.get_dist(td)), [log_std])
+    torch.testing.assert_close(grad, torch.full_like(log_std, -0.2))
+    assert make_dual()._behavior_penalty(td) is None  # both 0: the report's unpenalised step
+
+
+def test_zero_behavior_entropy_coefficient_is_the_report_step_exactly():
+    steps = []
+    for kwargs in ({}, {"behavior_entropy_coef": 0.0}):
+        loss = make_dual(**kwargs)
+        perturb(loss.target_actor, seed=3)
+        loss.trust_region_step(batch_with_advantages(loss))
+        steps.append(torch.cat([p.detach().reshape(-1) for m in (loss.target_actor, loss.behavior_actor)
+                                for p in m.parameters()]))
+    assert torch.equal(steps[0], steps[1])
+    with pytest.raises(ValueError, match="behavior_entropy_coef"):
+        make_dual(behavior_entropy_coef=-0.1)
+
+
 def test_sync_without_log_std_keeps_the_exploration_noise_and_copies_the_rest():
     loss = make_dual(sync_log_std=False)
     assert torch.equal(loss.behavior_actor.module[0].module.log_std, loss.target_actor.module[0].module.log_std)

@@ -86,6 +86,13 @@ class DualTRPOLoss(LossModule):
             the mean (issue 16: "a brittle mean-action policy"). The opposite sign of the
             entropy bonus of A3C/PPO (Mnih et al. 2016, eq. 8 of the arXiv version).
             ``0`` (default, the report) is no penalty.
+        behavior_entropy_coef: c_μ of an entropy *bonus* in the behaviour's step, which
+            maximises L_μ(θ) + c_μ·mean H(μ_θ(·|s)) inside μ's trust region (the entropy
+            bonus of A3C, Mnih et al. 2016, eq. 8 of the arXiv version; Dual TRPO gives it to
+            the explorer alone). Without it μ's state-independent noise falls with π's (on
+            cartpole-swingup_sparse both reach σ ≈ 0.1 by 3M frames, and the seeds that have
+            not found the reward by then stop searching); with ``sync_log_std=False`` μ keeps
+            the noise its bonus holds while π's shrinks. ``0`` (default, the report) is none.
         sync_log_std: whether a sync also copies the actor's state-independent log standard
             deviation (every parameter whose name ends in ``log_std``). ``True`` (default, the
             report's line 17) copies the whole actor; ``False`` copies the mean network only,
@@ -175,6 +182,7 @@ class DualTRPOLoss(LossModule):
         ess_min: float | None = None,
         target_entropy_coef: float = 0.0,
         sync_log_std: bool = True,
+        behavior_entropy_coef: float = 0.0,
     ):
         if target_value_estimator not in ("gae", "vtrace", "traced_gae"):
             raise ValueError(
@@ -183,6 +191,8 @@ class DualTRPOLoss(LossModule):
             raise ValueError(f"behavior_kl_coef must be >= 0, got {behavior_kl_coef}")
         if not target_entropy_coef >= 0:
             raise ValueError(f"target_entropy_coef must be >= 0, got {target_entropy_coef}")
+        if not behavior_entropy_coef >= 0:
+            raise ValueError(f"behavior_entropy_coef must be >= 0, got {behavior_entropy_coef}")
         if not sync_log_std and not any(n.endswith("log_std") for n, _ in behavior_actor.named_parameters()):
             raise ValueError("sync_log_std=False needs actors with a state-independent 'log_std' parameter "
                              "(make_gaussian_actor's); this actor has none")
@@ -225,6 +235,7 @@ class DualTRPOLoss(LossModule):
         self.behavior_kl_coef = float(behavior_kl_coef)
         self.ess_min = ess_min
         self.target_entropy_coef = float(target_entropy_coef)
+        self.behavior_entropy_coef = float(behavior_entropy_coef)
         self.sync_log_std = bool(sync_log_std)
         self.register_buffer("iteration", torch.zeros((), dtype=torch.long))
         self.register_buffer("num_syncs", torch.zeros((), dtype=torch.long))
@@ -345,14 +356,25 @@ class DualTRPOLoss(LossModule):
         ``behavior_kl_coef`` penalises."""
         return self._divergence_fn(tensordict)()
 
-    def _divergence_penalty(self, tensordict: TensorDictBase):
-        """λ·KL(μ_θ ‖ π_θ̃) as a function of μ's current distribution on the batch's states (π's
-        computed once, held fixed), for μ's line search."""
-        if self.behavior_kl_coef == 0:
+    def _behavior_penalty(self, tensordict: TensorDictBase):
+        """λ·KL(μ_θ ‖ π_θ̃) - c_μ·mean H(μ_θ) as a function of μ's current distribution on the
+        batch's states (π's computed once, held fixed), for μ's step; ``None`` when both
+        coefficients are 0 (the report's step exactly)."""
+        if self.behavior_kl_coef == 0 and self.behavior_entropy_coef == 0:
             return None
-        with torch.no_grad():
-            target_dist = self.target_loss.get_dist(tensordict.reshape(-1))
-        return lambda dist: self.behavior_kl_coef * kl_divergence(dist, target_dist).mean()
+        target_dist = None
+        if self.behavior_kl_coef > 0:
+            with torch.no_grad():
+                target_dist = self.target_loss.get_dist(tensordict.reshape(-1))
+
+        def penalty(dist):
+            value = 0.0
+            if target_dist is not None:
+                value = self.behavior_kl_coef * kl_divergence(dist, target_dist).mean()
+            if self.behavior_entropy_coef > 0:
+                value = value - self.behavior_entropy_coef * dist.entropy().mean()
+            return value
+        return penalty
 
     def target_entropy(self, tensordict: TensorDictBase) -> torch.Tensor:
         """mean H(π_θ̃(·|s)) over the batch's states, differentiable w.r.t. π's parameters:
@@ -369,7 +391,8 @@ class DualTRPOLoss(LossModule):
         """Both policy updates of one iteration, in place.
 
         * behaviour: TRPO on the combined-reward advantages (Algorithm 4 lines 9-12),
-          minus ``behavior_kl_coef``·KL(μ ‖ π) when that is set;
+          minus ``behavior_kl_coef``·KL(μ ‖ π) and plus ``behavior_entropy_coef``·H(μ) when
+          those are set;
         * target: TRPO on the extrinsic advantages Â' with the importance-weighted
           surrogate mean[π_θ̃/μ_θ · Â'] (eq. 6.2, lines 13-16); its trust region bounds
           KL(π_before || π_after), of radius δ, or δ·ESS/ess_min under the ESS guard;
@@ -387,7 +410,7 @@ class DualTRPOLoss(LossModule):
             weights = self.importance_weights(tensordict)
             ess = weights.sum().pow(2) / (weights.numel() * weights.pow(2).sum()).clamp_min(1e-12)
             kl_pi_mu = self.kl_target_behavior(tensordict)
-        behavior = self.behavior_loss.trust_region_step(tensordict, penalty_fn=self._divergence_penalty(tensordict))
+        behavior = self.behavior_loss.trust_region_step(tensordict, penalty_fn=self._behavior_penalty(tensordict))
         target_max_kl = self.target_loss.max_kl
         if self.ess_min is not None and float(ess) < self.ess_min:
             target_max_kl *= float(ess) / self.ess_min

@@ -234,6 +234,7 @@ def build_agent(cfg, env) -> Agent:
             ess_min=dual.ess_min,
             target_entropy_coef=dual.target_entropy_coef,
             sync_log_std=dual.sync_log_std,
+            behavior_entropy_coef=dual.behavior_entropy_coef,
             **trust_region,
         )
         loss.set_keys(total_reward=rewards.critic, reward=rewards.target_critic)
