@@ -58,9 +58,18 @@ SOURCES: dict[str, tuple[str, str]] = {
     "screen 4096: report + dense bound (actor sync, KL 0.01)": ("sparse_ar4_3M_bound", "dual_cartpole_ar4"),
     "screen 4096: guard + max_kl 0.01": ("sparse_ar4_3M_ess_kl001", "dual_cartpole_ar4"),
     "screen 4096: guard + β decayed to 0 by 2M": ("sparse_ar4_3M_ess_decay2M", "dual_cartpole_ar4"),
+    # session 10, on top of the guard at 8192: screened on seeds 1 and 5 (the shipped Dual TRPO
+    # misses both), then the two that solved both on all 8 seeds
+    "Dual TRPO + π on 2 of 8 copies (target_share 0.25), 8192": ("sparse_ar4_3M_share025", "dual_cartpole_ar4"),
+    "Dual TRPO + μ entropy bonus 0.01 (μ keeps its noise), 8192": ("sparse_ar4_3M_ent001", "dual_cartpole_ar4"),
+    "screen 8192: β 0.25": ("sparse_ar4_3M_beta025", "dual_cartpole_ar4"),
 }
 PAIRS: list[tuple[str, str]] = [("Dual TRPO (shipped: ESS guard 0.9, 8192)", "TRPO (shipped, 8192 frames per batch)"),
-                                 ("Dual TRPO + ESS guard, 4096", "TRPO, 4096 frames per batch")]
+                                 ("Dual TRPO + ESS guard, 4096", "TRPO, 4096 frames per batch"),
+                                 ("Dual TRPO + π on 2 of 8 copies (target_share 0.25), 8192",
+                                  "TRPO (shipped, 8192 frames per batch)"),
+                                 ("Dual TRPO + μ entropy bonus 0.01 (μ keeps its noise), 8192",
+                                  "TRPO (shipped, 8192 frames per batch)")]
 # the stretch task: configs/sparse/{trpo,dual}_pendulum_ar4.yaml, the cartpole learner settings
 PENDULUM_SOURCES: dict[str, tuple[str, str]] = {
     "TRPO (8192 frames per batch)": ("sparse_pend_ar4_3M", "trpo_pendulum_ar4"),

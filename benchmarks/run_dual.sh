@@ -103,4 +103,15 @@ python benchmarks/learning.py --tag sparse_ar4_3M_b8192 --frames 3000000 --seeds
   collector.frames_per_batch=8192 --configs sparse/trpo_cartpole_ar4
 python benchmarks/learning.py --tag sparse_ar4_3M_b8192 --frames 3000000 --seeds 0 1 2 3 --set $S \
   collector.frames_per_batch=8192 --configs sparse/trpo_rnd_cartpole_ar4
+#    5d (session 10). Why Dual TRPO misses seeds 1 and 5 at 8192: three settings on top of the shipped
+#        config, screened on those two seeds; the two that solved both ran on all 8 seeds.
+python benchmarks/learning.py --tag sparse_ar4_3M_beta025 --frames 3000000 --seeds 1 5 --set $S novelty.beta=0.25 \
+  --configs sparse/dual_cartpole_ar4
+python benchmarks/learning.py --tag sparse_ar4_3M_share025 --frames 3000000 --seeds 1 5 0 2 3 4 6 7 --set $S \
+  dual.target_share=0.25 --configs sparse/dual_cartpole_ar4
+python benchmarks/learning.py --tag sparse_ar4_3M_ent001 --frames 3000000 --seeds 1 5 0 2 3 4 6 7 --set $S \
+  dual.behavior_entropy_coef=0.01 dual.sync_log_std=false --configs sparse/dual_cartpole_ar4
+#        the stretch task (pendulum-swingup, threshold 400; python benchmarks/dual_sparse.py --task pendulum)
+python benchmarks/learning.py --tag sparse_pend_ar4_3M --frames 3000000 --seeds 0 1 2 3 --set $S \
+  --configs sparse/trpo_pendulum_ar4 sparse/dual_pendulum_ar4
 #    Table and goal: python benchmarks/dual_sparse.py --out benchmarks/results/dual_sparse.md
