@@ -43,13 +43,16 @@ from dual_screen import runs as load  # noqa: E402
 
 THRESHOLD = 600.0  # cartpole-swingup_sparse's success threshold (issue 16)
 SEEDS_GOAL = 8  # the goal is stated on 8 seeds of TRPO and Dual TRPO
+SHIPPED_DUAL = "Dual TRPO (shipped: ESS guard 0.9 + π on 2 of 8 copies, 8192)"
 SOURCES: dict[str, tuple[str, str]] = {
     # the shipped configs/sparse/*_cartpole_ar4.yaml (session 9: 8192 frames per batch; Dual TRPO
-    # with dual.ess_min 0.9). Their runs: --set collector.frames_per_batch=8192 (and
-    # dual.ess_min=0.9) on the files before they shipped those values, the same settings.
+    # with dual.ess_min 0.9; session 10: and dual.target_share 0.25). Their runs: --set
+    # collector.frames_per_batch=8192 (and the dual.* keys) on the files before they shipped those
+    # values, the same settings.
     "TRPO (shipped, 8192 frames per batch)": ("sparse_ar4_3M_b8192", "trpo_cartpole_ar4"),
     "TRPO-EXP RND (shipped, 8192)": ("sparse_ar4_3M_b8192", "trpo_rnd_cartpole_ar4"),
-    "Dual TRPO (shipped: ESS guard 0.9, 8192)": ("sparse_ar4_3M_ess_b8192", "dual_cartpole_ar4"),
+    SHIPPED_DUAL: ("sparse_ar4_3M_share025", "dual_cartpole_ar4"),
+    "Dual TRPO, ESS guard 0.9 alone (session 9's config), 8192": ("sparse_ar4_3M_ess_b8192", "dual_cartpole_ar4"),
     # 4096 frames per batch (section 3's levers, the sparse configs until session 9)
     "TRPO, 4096 frames per batch": ("sparse_ar4_3M", "trpo_cartpole_ar4"),
     "Dual TRPO + ESS guard, 4096": ("sparse_ar4_3M_ess", "dual_cartpole_ar4"),
@@ -58,28 +61,26 @@ SOURCES: dict[str, tuple[str, str]] = {
     "screen 4096: report + dense bound (actor sync, KL 0.01)": ("sparse_ar4_3M_bound", "dual_cartpole_ar4"),
     "screen 4096: guard + max_kl 0.01": ("sparse_ar4_3M_ess_kl001", "dual_cartpole_ar4"),
     "screen 4096: guard + β decayed to 0 by 2M": ("sparse_ar4_3M_ess_decay2M", "dual_cartpole_ar4"),
-    # session 10, on top of the guard at 8192: screened on seeds 1 and 5 (the shipped Dual TRPO
-    # misses both), then the two that solved both on all 8 seeds
-    "Dual TRPO + π on 2 of 8 copies (target_share 0.25), 8192": ("sparse_ar4_3M_share025", "dual_cartpole_ar4"),
-    "Dual TRPO + μ entropy bonus 0.01 (μ keeps its noise), 8192": ("sparse_ar4_3M_ent001", "dual_cartpole_ar4"),
-    "screen 8192: β 0.25": ("sparse_ar4_3M_beta025", "dual_cartpole_ar4"),
+    # session 10, on top of the guard at 8192: screened on seeds 1 and 5 (session 9's config
+    # misses both); target_share ran on all 8 seeds (shipped, above), the entropy bonus on 4
+    "screen 8192: guard + μ entropy bonus 0.01 (μ keeps its noise)": ("sparse_ar4_3M_ent001", "dual_cartpole_ar4"),
+    "screen 8192: guard + β 0.25": ("sparse_ar4_3M_beta025", "dual_cartpole_ar4"),
 }
-PAIRS: list[tuple[str, str]] = [("Dual TRPO (shipped: ESS guard 0.9, 8192)", "TRPO (shipped, 8192 frames per batch)"),
-                                 ("Dual TRPO + ESS guard, 4096", "TRPO, 4096 frames per batch"),
-                                 ("Dual TRPO + π on 2 of 8 copies (target_share 0.25), 8192",
+PAIRS: list[tuple[str, str]] = [(SHIPPED_DUAL, "TRPO (shipped, 8192 frames per batch)"),
+                                 ("Dual TRPO, ESS guard 0.9 alone (session 9's config), 8192",
                                   "TRPO (shipped, 8192 frames per batch)"),
-                                 ("Dual TRPO + μ entropy bonus 0.01 (μ keeps its noise), 8192",
-                                  "TRPO (shipped, 8192 frames per batch)")]
+                                 ("Dual TRPO + ESS guard, 4096", "TRPO, 4096 frames per batch")]
 # the stretch task: configs/sparse/{trpo,dual}_pendulum_ar4.yaml, the cartpole learner settings
+PENDULUM_DUAL = "Dual TRPO (the shipped sparse settings: ESS guard 0.9 + π on 2 of 8 copies, 8192)"
 PENDULUM_SOURCES: dict[str, tuple[str, str]] = {
     "TRPO (8192 frames per batch)": ("sparse_pend_ar4_3M", "trpo_pendulum_ar4"),
-    "Dual TRPO (ESS guard 0.9, 8192)": ("sparse_pend_ar4_3M", "dual_pendulum_ar4"),
+    PENDULUM_DUAL: ("sparse_pend_ar4_3M", "dual_pendulum_ar4"),
 }
 # --task: (title, success threshold, seeds the comparison is stated on, sources, pairs)
 TASKS: dict[str, tuple[str, float, int, dict, list]] = {
     "cartpole": ("cartpole-swingup_sparse", THRESHOLD, SEEDS_GOAL, SOURCES, PAIRS),
     "pendulum": ("pendulum-swingup (stretch)", 400.0, 4, PENDULUM_SOURCES,
-                 [("Dual TRPO (ESS guard 0.9, 8192)", "TRPO (8192 frames per batch)")]),
+                 [(PENDULUM_DUAL, "TRPO (8192 frames per batch)")]),
 }
 
 

@@ -104,12 +104,14 @@ python benchmarks/learning.py --tag sparse_ar4_3M_b8192 --frames 3000000 --seeds
 python benchmarks/learning.py --tag sparse_ar4_3M_b8192 --frames 3000000 --seeds 0 1 2 3 --set $S \
   collector.frames_per_batch=8192 --configs sparse/trpo_rnd_cartpole_ar4
 #    5d (session 10). Why Dual TRPO misses seeds 1 and 5 at 8192: three settings on top of the shipped
-#        config, screened on those two seeds; the two that solved both ran on all 8 seeds.
+#        config, screened on those two seeds. target_share 0.25 ran on all 8 seeds and ships in
+#        configs/sparse/dual_cartpole_ar4.yaml; the entropy bonus stopped after seeds 0 and 2 (seed 0 lost what it
+#        found: 713 -> 75), its seeds 3 4 6 7 not run.
 python benchmarks/learning.py --tag sparse_ar4_3M_beta025 --frames 3000000 --seeds 1 5 --set $S novelty.beta=0.25 \
   --configs sparse/dual_cartpole_ar4
 python benchmarks/learning.py --tag sparse_ar4_3M_share025 --frames 3000000 --seeds 1 5 0 2 3 4 6 7 --set $S \
   dual.target_share=0.25 --configs sparse/dual_cartpole_ar4
-python benchmarks/learning.py --tag sparse_ar4_3M_ent001 --frames 3000000 --seeds 1 5 0 2 3 4 6 7 --set $S \
+python benchmarks/learning.py --tag sparse_ar4_3M_ent001 --frames 3000000 --seeds 1 5 0 2 --set $S \
   dual.behavior_entropy_coef=0.01 dual.sync_log_std=false --configs sparse/dual_cartpole_ar4
 #        the stretch task (pendulum-swingup, threshold 400; python benchmarks/dual_sparse.py --task pendulum)
 python benchmarks/learning.py --tag sparse_pend_ar4_3M --frames 3000000 --seeds 0 1 2 3 --set $S \

@@ -61,13 +61,15 @@ def test_screen_configs_change_one_dual_group_over_their_task_config(path):
     assert dataclasses.replace(cfg.novelty, **weight) == shipped.novelty
 
 
-def test_sparse_dual_config_is_the_reports_sync_plus_the_ess_guard():
-    """configs/sparse/dual_cartpole_ar4.yaml (session 9): the report's Dual TRPO (sync of actor and
-    critic every 10 iterations) with only `dual.ess_min: 0.9` added; `dual.variant=report` drops it."""
+def test_sparse_dual_config_is_the_reports_sync_plus_the_ess_guard_and_pis_share():
+    """configs/sparse/dual_cartpole_ar4.yaml (sessions 9-10): the report's Dual TRPO (sync of actor
+    and critic every 10 iterations) with only `dual.ess_min: 0.9` and `dual.target_share: 0.25`
+    added; `dual.variant=report` drops both."""
     path = str(CONFIGS[0].parent / "sparse" / "dual_cartpole_ar4.yaml")
     shipped, report = load_config(path, []), load_config(path, ["dual.variant=report"])
     assert shipped.dual.ess_min == 0.9 and report.dual.ess_min is None
-    assert dataclasses.replace(shipped.dual, ess_min=None, variant="report") == report.dual
+    assert shipped.dual.target_share == 0.25 and report.dual.target_share == 0
+    assert dataclasses.replace(shipped.dual, ess_min=None, target_share=0.0, variant="report") == report.dual
     assert dataclasses.replace(shipped, dual=report.dual) == report
 
 

@@ -91,7 +91,7 @@ def test_pendulum_task_reads_its_own_runs_with_threshold_400_on_4_seeds(tmp_path
     assert dual_sparse.main(["--task", "pendulum", "--out", str(out)]) == 0
     result = json.loads(out.with_suffix(".json").read_text())
     assert result["threshold"] == 400 and result["task"].startswith("pendulum-swingup")
-    dual = result["algorithms"]["Dual TRPO (ESS guard 0.9, 8192)"]
+    dual = result["algorithms"][dual_sparse.PENDULUM_DUAL]
     assert dual["n_success"] == 3 and dual["n_ends_above"] == 3 and dual["median_frames_to_success"] == 50_000
     (g,) = result["goals"].values()
     assert g["complete"] and g["ends_600"] and g["more_successes"] and g["met"]
