@@ -82,6 +82,17 @@ def test_rerun_skips_finished_and_resumes_checkpointed(sweep):
     assert "4 trials" in proc.stdout and "4 finished already (skipped), 0 to resume, 0 to start" in proc.stdout
     assert "4/4 done (4 skipped)" in proc.stdout
 
+    # a run made before a config key existed (its config.yaml lacks it) is still this experiment
+    # when the sweep asks for the key's default: skipped, not failed
+    import yaml
+
+    old = out / "dual_trpo_Hopper-v5_s0" / "config.yaml"
+    saved = yaml.safe_load(old.read_text())
+    del saved["dual"]["behavior_entropy_coef"]
+    old.write_text(yaml.safe_dump(saved))
+    proc = _sweep(out, ["algorithm=trpo,dual_trpo"])
+    assert proc.returncode == 0 and "4/4 done (4 skipped)" in proc.stdout, proc.stdout + proc.stderr
+
     # the same directories asked for with another config hold another experiment: not skipped
     proc = subprocess.run([PY, "scripts/sweep.py", *SWEEP, "--set", *TINY, "trpo.max_kl=0.02", "--grid", "algorithm=trpo",
                            "--out", str(out)], cwd=ROOT, env=ENV, capture_output=True, text=True, timeout=600)

@@ -185,10 +185,13 @@ def _plan(trial: Trial, config: str | None) -> tuple[str, list[str], str]:
     try:
         import yaml
 
-        from curiosity_rl.training.config import config_to_dict, load_config
+        from curiosity_rl.training.config import config_from_dict, config_to_dict, load_config
 
         wanted = flatten_keys(config_to_dict(load_config(config, trial.overrides)))
-        saved = flatten_keys(yaml.safe_load(saved_path.read_text()) or {})
+        # typed as train.py --resume reads it: a key added to the schema after the run was made
+        # takes its default, which reproduces what the run did (every new option's default is the
+        # old behaviour), so it is not a difference
+        saved = flatten_keys(config_to_dict(config_from_dict(yaml.safe_load(saved_path.read_text()) or {})))
         diff = next((k for k in wanted if k != "output_dir" and not _resume_overridable(k)
                      and saved.get(k) != wanted[k]), None)
     except Exception:  # noqa: BLE001 - train.py --resume will say what is wrong
