@@ -139,7 +139,7 @@ def _fmt(values, spec: str = ".0f") -> str:
 
 def build(sources: dict[str, tuple[str, str]] = SOURCES, pairs: list[tuple[str, str]] = PAIRS,
           threshold: float = THRESHOLD, title: str = "cartpole-swingup_sparse",
-          seeds_goal: int = SEEDS_GOAL) -> tuple[str, dict]:
+          seeds_goal: int = SEEDS_GOAL, label: str = "Goal") -> tuple[str, dict]:
     t = f"{threshold:g}"
     lines = [f"| algorithm ({title}, 3M frames) | seeds | success (≥ {t} once) "
              f"| final ≥ {t} | frames to first success | median | best | final (10 ep.) | sampled final "
@@ -173,7 +173,7 @@ def build(sources: dict[str, tuple[str, str]] = SOURCES, pairs: list[tuple[str, 
                  seeds_goal=seeds_goal)
         result["goals"][f"{chosen} vs {reference}"] = g
         yes = (lambda b: "yes" if b else "no")
-        text += (f"\n\nGoal ({chosen} against {reference}, on the {g['seeds']} seeds both have"
+        text += (f"\n\n{label} ({chosen} against {reference}, on the {g['seeds']} seeds both have"
                  f"{'' if g['complete'] else f'; incomplete: the goal is stated on {seeds_goal} seeds each'}): "
                  f"final ≥ {t} on ≥ 3/4 of seeds {yes(g['ends_600'])}; more successes than {reference} "
                  f"{yes(g['more_successes'])}, or ≤ half its median frames {yes(g['half_frames'])}; "
@@ -184,7 +184,8 @@ def build(sources: dict[str, tuple[str, str]] = SOURCES, pairs: list[tuple[str, 
 def build_task(task: str = "cartpole") -> tuple[str, dict]:
     """:func:`build` on one of :data:`TASKS`."""
     title, threshold, seeds_goal, sources, pairs = TASKS[task]
-    return build(sources, pairs, threshold, title, seeds_goal)
+    label = "Goal" if task == "cartpole" else "Comparison (a stretch task: reported, not a goal)"
+    return build(sources, pairs, threshold, title, seeds_goal, label)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -96,5 +96,6 @@ def test_pendulum_task_reads_its_own_runs_with_threshold_400_on_4_seeds(tmp_path
     (g,) = result["goals"].values()
     assert g["complete"] and g["ends_600"] and g["more_successes"] and g["met"]
     assert "success (≥ 400 once)" in out.read_text() and "final ≥ 400 on ≥ 3/4" in out.read_text()
+    assert "Comparison (a stretch task: reported, not a goal)" in out.read_text() and "Goal (" not in out.read_text()
     # the cartpole table has none of these runs
     assert dual_sparse.main(["--task", "cartpole"]) == 1
