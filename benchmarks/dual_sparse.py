@@ -76,11 +76,12 @@ PENDULUM_SOURCES: dict[str, tuple[str, str]] = {
     "TRPO (8192 frames per batch)": ("sparse_pend_ar4_3M", "trpo_pendulum_ar4"),
     PENDULUM_DUAL: ("sparse_pend_ar4_3M", "dual_pendulum_ar4"),
 }
-# --task: (title, success threshold, seeds the comparison is stated on, sources, pairs)
-TASKS: dict[str, tuple[str, float, int, dict, list]] = {
-    "cartpole": ("cartpole-swingup_sparse", THRESHOLD, SEEDS_GOAL, SOURCES, PAIRS),
+# --task: (title, success threshold, seeds the comparison is stated on, sources, pairs, what the
+# comparison line is called)
+TASKS: dict[str, tuple[str, float, int, dict, list, str]] = {
+    "cartpole": ("cartpole-swingup_sparse", THRESHOLD, SEEDS_GOAL, SOURCES, PAIRS, "Goal"),
     "pendulum": ("pendulum-swingup (stretch)", 400.0, 4, PENDULUM_SOURCES,
-                 [(PENDULUM_DUAL, "TRPO (8192 frames per batch)")]),
+                 [(PENDULUM_DUAL, "TRPO (8192 frames per batch)")], "Comparison (a stretch task: reported, not a goal)"),
 }
 
 
@@ -183,8 +184,7 @@ def build(sources: dict[str, tuple[str, str]] = SOURCES, pairs: list[tuple[str, 
 
 def build_task(task: str = "cartpole") -> tuple[str, dict]:
     """:func:`build` on one of :data:`TASKS`."""
-    title, threshold, seeds_goal, sources, pairs = TASKS[task]
-    label = "Goal" if task == "cartpole" else "Comparison (a stretch task: reported, not a goal)"
+    title, threshold, seeds_goal, sources, pairs, label = TASKS[task]
     return build(sources, pairs, threshold, title, seeds_goal, label)
 
 

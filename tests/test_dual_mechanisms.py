@@ -198,9 +198,11 @@ def test_entropy_penalty_shrinks_the_target_noise_inside_its_trust_region():
     assert stds[1.0] < stds[0.0]
 
 
-def test_zero_entropy_coefficient_and_full_sync_are_the_report_exactly():
+@pytest.mark.parametrize("off", [{"target_entropy_coef": 0.0, "sync_log_std": True}, {"behavior_entropy_coef": 0.0}],
+                         ids=["target_entropy_and_full_sync", "behavior_entropy"])
+def test_zero_entropy_coefficients_and_full_sync_are_the_report_exactly(off):
     steps = []
-    for kwargs in ({}, {"target_entropy_coef": 0.0, "sync_log_std": True}):
+    for kwargs in ({}, off):
         loss = make_dual(**kwargs)
         perturb(loss.target_actor, seed=3)
         loss.trust_region_step(batch_with_advantages(loss))
@@ -244,19 +246,6 @@ def test_behavior_penalty_is_the_kl_penalty_minus_the_entropy_bonus_in_closed_fo
     assert make_dual()._behavior_penalty(td) is None  # both 0: the report's unpenalised step
 
 
-def test_zero_behavior_entropy_coefficient_is_the_report_step_exactly():
-    steps = []
-    for kwargs in ({}, {"behavior_entropy_coef": 0.0}):
-        loss = make_dual(**kwargs)
-        perturb(loss.target_actor, seed=3)
-        loss.trust_region_step(batch_with_advantages(loss))
-        steps.append(torch.cat([p.detach().reshape(-1) for m in (loss.target_actor, loss.behavior_actor)
-                                for p in m.parameters()]))
-    assert torch.equal(steps[0], steps[1])
-    with pytest.raises(ValueError, match="behavior_entropy_coef"):
-        make_dual(behavior_entropy_coef=-0.1)
-
-
 def test_sync_without_log_std_keeps_the_exploration_noise_and_copies_the_rest():
     loss = make_dual(sync_log_std=False)
     assert torch.equal(loss.behavior_actor.module[0].module.log_std, loss.target_actor.module[0].module.log_std)
@@ -277,6 +266,8 @@ def test_sync_without_log_std_keeps_the_exploration_noise_and_copies_the_rest():
 def test_bad_mechanism_arguments_are_refused():
     with pytest.raises(ValueError, match="target_entropy_coef"):
         make_dual(target_entropy_coef=-0.1)
+    with pytest.raises(ValueError, match="behavior_entropy_coef"):
+        make_dual(behavior_entropy_coef=-0.1)
     # a state-dependent scale (TorchRL's NormalParamExtractor) has no log_std to keep
     from tensordict.nn import NormalParamExtractor, TensorDictModule
     from torchrl.modules import ProbabilisticActor, TanhNormal
