@@ -180,22 +180,22 @@ def test_target_entropy_is_the_closed_form_gaussian_entropy_and_its_gradient():
     assert all(g is None or torch.count_nonzero(g) == 0 for i, g in enumerate(grads) if i != index)
 
 
-def test_entropy_penalty_shrinks_the_target_noise_inside_its_trust_region():
-    stds = {}
+@pytest.mark.parametrize("side, other, coef_key, sign", [("target", "behavior", "target_entropy_coef", -1),
+                                                       ("behavior", "target", "behavior_entropy_coef", +1)],
+                         ids=["target_penalty_shrinks_pi", "behavior_bonus_raises_mu"])
+def test_entropy_term_moves_its_policys_noise_inside_its_trust_region_and_leaves_the_other(side, other, coef_key, sign):
+    """π's entropy penalty shrinks π's noise, μ's entropy bonus raises μ's; the other policy's step
+    does not see either."""
+    stds, others = {}, {}
     for coef in (0.0, 1.0):
-        loss = make_dual(target_entropy_coef=coef)
-        td = batch_with_advantages(loss)
-        info = loss.trust_region_step(td)
-        assert info["target_accepted"]
-        assert float(info["target_kl"]) <= loss.target_loss.max_kl + 1e-12
-        stds[coef] = float(loss.target_actor.module[0].module.log_std.exp().mean())
-        # μ's step does not see the target's penalty
-        if coef == 0.0:
-            behavior_ref = torch.cat([p.detach().reshape(-1) for p in loss.behavior_actor.parameters()])
-        else:
-            behavior = torch.cat([p.detach().reshape(-1) for p in loss.behavior_actor.parameters()])
-            assert torch.equal(behavior, behavior_ref)
-    assert stds[1.0] < stds[0.0]
+        loss = make_dual(**{coef_key: coef})
+        info = loss.trust_region_step(batch_with_advantages(loss))
+        assert info[f"{side}_accepted"]
+        assert float(info[f"{side}_kl"]) <= getattr(loss, f"{side}_loss").max_kl + 1e-12
+        stds[coef] = float(getattr(loss, f"{side}_actor").module[0].module.log_std.exp().mean())
+        others[coef] = torch.cat([p.detach().reshape(-1) for p in getattr(loss, f"{other}_actor").parameters()])
+    assert sign * (stds[1.0] - stds[0.0]) > 0
+    assert torch.equal(others[0.0], others[1.0])
 
 
 @pytest.mark.parametrize("off", [{"target_entropy_coef": 0.0, "sync_log_std": True}, {"behavior_entropy_coef": 0.0}],
@@ -210,20 +210,6 @@ def test_zero_entropy_coefficients_and_full_sync_are_the_report_exactly(off):
         steps.append(torch.cat([p.detach().reshape(-1) for m in (loss.target_actor, loss.behavior_actor)
                                 for p in m.parameters()]))
     assert torch.equal(steps[0], steps[1])
-
-
-def test_behavior_entropy_bonus_raises_mu_noise_inside_its_trust_region_and_leaves_pi_alone():
-    stds, targets = {}, {}
-    for coef in (0.0, 1.0):
-        loss = make_dual(behavior_entropy_coef=coef)
-        td = batch_with_advantages(loss)
-        info = loss.trust_region_step(td)
-        assert info["behavior_accepted"]
-        assert float(info["behavior_kl"]) <= loss.behavior_loss.max_kl + 1e-12
-        stds[coef] = float(loss.behavior_actor.module[0].module.log_std.exp().mean())
-        targets[coef] = torch.cat([p.detach().reshape(-1) for p in loss.target_actor.parameters()])
-    assert stds[1.0] > stds[0.0]
-    assert torch.equal(targets[0.0], targets[1.0])  # π's step does not see μ's bonus
 
 
 def test_behavior_penalty_is_the_kl_penalty_minus_the_entropy_bonus_in_closed_form():
