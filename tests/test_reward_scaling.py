@@ -276,3 +276,99 @@ def test_config_key_is_a_strict_bool_fixed_on_resume(tmp_path):
     assert str(err.value) == "env.normalize_reward: expected bool, got int 1"
     with pytest.raises(ConfigError, match="env.normalize_reward: cannot be overridden on resume"):
         parse_args(["--resume", str(tmp_path), "env.normalize_reward=true"])
+
+
+# ------------------------------------------ the novelty bonus shares the extrinsic divisor
+class StepNovelty(torch.nn.Module):
+    """A fixed "novelty model": the novelty of an observation is the observation itself (the
+    scripted env's observation is the step count, so the bonus is known in advance)."""
+
+    def forward(self, obs):
+        return obs[..., :1].clone()
+
+
+def by_hand_divisors(rewards, dones):
+    """sqrt(var(R) + EPS_VAR) after each step (all copies' R of the step merged), as by_hand."""
+    n, steps = len(rewards), len(rewards[0])
+    acc, seen, out = [0.0] * n, [], []
+    for t in range(steps):
+        for i in range(n):
+            acc[i] = GAMMA * acc[i] + rewards[i][t]
+            seen.append(acc[i])
+        weight = EPS_COUNT + len(seen)
+        mean = sum(seen) / weight
+        out.append(math.sqrt((EPS_COUNT + sum(x * x for x in seen)) / weight - mean * mean + EPS_VAR))
+        for i in range(n):
+            if dones[i][t]:
+                acc[i] = 0.0
+    return out
+
+
+def test_bonus_is_divided_by_the_extrinsic_divisor_in_an_env_and_on_a_batch():
+    """total = (r + beta * r_int) / sigma_R: with ``reward_scale`` the bonus is divided by the very
+    divisor the step's extrinsic reward was divided by (env mode), or by the scaler's current one
+    (batch mode); without it, nothing changes."""
+    from torchrl.envs import Compose
+
+    from curiosity_rl.transforms import NoveltyRewardTransform
+
+    beta = 0.5
+
+    def scaled_env():
+        scale = RunningRewardScale(gamma=GAMMA)
+        bonus = NoveltyRewardTransform(StepNovelty(), beta=beta, total_reward_key="total_reward", reward_scale=scale)
+        env = TransformedEnv(ScriptedRewards(torch.tensor(REWARDS), torch.tensor(DONES)), Compose(scale, bonus))
+        assert env.transform[0] is scale and env.transform[1] is bonus
+        return env.train(), scale, bonus
+
+    check_env_specs(scaled_env()[0])
+    env, scale, bonus = scaled_env()
+    td = env.rollout(6, break_when_any_done=False)
+    divisors = torch.tensor(by_hand_divisors(REWARDS, DONES))
+    novelty = td["next", "observation"].squeeze(-1)  # [2, 6]: the step count
+    intrinsic = td["next", "intrinsic_reward"].squeeze(-1)
+    torch.testing.assert_close(intrinsic, novelty / divisors, rtol=1e-6, atol=1e-6)
+    torch.testing.assert_close(td["next", "total_reward"], td["next", "reward"] + beta * td["next", "intrinsic_reward"])
+    # unclipped steps: sigma_R * total is the report's r + beta * r_int on the raw reward
+    raw = torch.tensor(REWARDS)
+    torch.testing.assert_close(td["next", "total_reward"].squeeze(-1) * divisors, raw + beta * novelty,
+                               rtol=1e-5, atol=1e-5)
+    assert set(bonus.state_dict()) == set(NoveltyRewardTransform(StepNovelty()).state_dict())  # not a submodule
+    assert bonus.reward_scale is scale
+
+    # batch mode: the scaler's divisor now (after the rollout)
+    batch = td.clone()
+    bonus(batch)
+    torch.testing.assert_close(batch["next", "intrinsic_reward"].squeeze(-1), novelty / scale.divisor())
+    plain = NoveltyRewardTransform(StepNovelty(), beta=beta, total_reward_key="total_reward")
+    plain(batch)
+    torch.testing.assert_close(batch["next", "intrinsic_reward"].squeeze(-1), novelty)
+    assert scale.divisor() == pytest.approx(divisors[-1].item(), rel=1e-6)
+    with pytest.raises(TypeError, match="reward_scale must be a RunningRewardScale"):
+        NoveltyRewardTransform(StepNovelty(), reward_scale=torch.nn.Identity())
+
+
+def test_a_real_trpo_exp_run_divides_its_bonus_by_the_reward_scale(tmp_path):
+    """Through the pipeline (Hopper-v5, TRPO-EXP NRND, env.normalize_reward): the first batch is
+    collected by the same policy on the same seeds with or without novelty.scale_with_reward, and
+    its mean intrinsic reward differs by exactly the scaler's divisor after that batch."""
+    from curiosity_rl.training.checkpoint import load_checkpoint
+    from curiosity_rl.training.config import load_config
+    from curiosity_rl.training.loop import train
+    from test_train_pipeline import read_metrics
+
+    tiny = ["algorithm=trpo_exp", "novelty.normalization=reward_std", "novelty.beta=0.1", "env.name=Hopper-v5",
+            "env.num_envs=4", "collector.frames_per_batch=256", "collector.total_frames=256", "eval.episodes=1",
+            "eval.every_frames=256", "eval.final_episodes=1", "eval.final_sampled=false", "logger.progress_bar=false",
+            "value.epochs=1", "env.normalize_reward=true"]
+    shared, unscaled = tmp_path / "shared", tmp_path / "unscaled"
+    train(load_config(None, tiny + [f"output_dir={shared}"]))
+    train(load_config(None, tiny + ["novelty.scale_with_reward=false", f"output_dir={unscaled}"]))
+    state = load_checkpoint(shared / "checkpoints" / "last.pt")["reward_scale"]
+    divisor = (state["stats.var"].item() + EPS_VAR) ** 0.5
+    # ~3.6 after one batch of the initial policy (~120 after 1M frames of learning): not 1
+    assert divisor > 2
+    (row,), (plain,) = read_metrics(shared), read_metrics(unscaled)
+    assert row["train_return"] == plain["train_return"]  # same data
+    assert float(row["intrinsic_reward_mean"]) * divisor == pytest.approx(float(plain["intrinsic_reward_mean"]),
+                                                                          rel=1e-5)

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import torch
 from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
+from curiosity_rl.envs import get_reward_scale
 from curiosity_rl.modules import make_gaussian_actor, make_value_network
 from curiosity_rl.objectives import DualTRPOLoss, IntrinsicAdvantage, TRPOLoss
 from curiosity_rl.objectives.adaptive_bonus import AdaptiveBonusWeight
@@ -196,7 +197,7 @@ def build_agent(cfg, env) -> Agent:
     # the initial weights drawn from the seed)
     novelty = intrinsic = None
     if cfg.algorithm in NOVELTY_ALGORITHMS:
-        novelty = NoveltyStage(cfg, obs_dim=int(obs_spec["observation"].shape[-1]))
+        novelty = NoveltyStage(cfg, obs_dim=int(obs_spec["observation"].shape[-1]), reward_scale=get_reward_scale(env))
     if rewards.intrinsic_critic is not None:
         intrinsic = IntrinsicAdvantage(
             make_value_network(obs_spec, out_key="intrinsic_state_value", **net_kwargs),

@@ -209,6 +209,10 @@ class NoveltyConfig:
                                        "(trpo_exp, dual_trpo); null = a constant beta", ge=1)
     beta_start_frames: int = _f(0, "switch the bonus on late: batches collected before this frame get beta = 0 "
                                 "(trpo_exp, dual_trpo: then the run is TRPO); 0 = from the start", ge=0)
+    scale_with_reward: bool = _f(True, "with env.normalize_reward: divide the bonus by the extrinsic reward's "
+                                 "running scale too, so beta weighs it against the raw extrinsic reward and "
+                                 "(r + beta*r_int) / sigma_R is optimised; false = the bonus added to the scaled "
+                                 "reward unscaled (about sigma_R, ~100 on MuJoCo, times the weight)")
 
 
 @dataclass

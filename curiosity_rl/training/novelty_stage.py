@@ -12,6 +12,7 @@ from __future__ import annotations
 import torch
 from tensordict import TensorDictBase
 from torch import nn
+from torchrl.envs.transforms import Transform
 
 from curiosity_rl.modules import AutoencoderNovelty, RNDNovelty
 from curiosity_rl.objectives import NoveltyLoss
@@ -24,6 +25,11 @@ REWARD, INTRINSIC_REWARD, TOTAL_REWARD = "reward", "intrinsic_reward", "total_re
 
 class NoveltyStage:
     """Intrinsic reward and online novelty-model training (Algorithm 3 lines 5-7).
+
+    ``reward_scale`` is the training env's :class:`~curiosity_rl.transforms.RunningRewardScale`
+    (``env.normalize_reward``), or ``None``; with ``novelty.scale_with_reward`` (the default) the
+    bonus is divided by its divisor too (see :class:`NoveltyRewardTransform`), so β keeps its
+    meaning whether or not the extrinsic reward is scaled.
 
     ``annotate(batch)`` writes ``("next", "intrinsic_reward")`` and
     ``("next", "total_reward")`` = r + β·r_int with one batched pass of
@@ -50,7 +56,7 @@ class NoveltyStage:
     2 of 3 seeds still on their back, so it is off by default.
     """
 
-    def __init__(self, cfg, obs_dim: int):
+    def __init__(self, cfg, obs_dim: int, reward_scale: Transform | None = None):
         novelty = cfg.novelty
         if novelty.model == "rnd":
             model = RNDNovelty(obs_dim, hidden_sizes=tuple(novelty.hidden_sizes), embedding_dim=novelty.embedding_dim)
@@ -67,6 +73,8 @@ class NoveltyStage:
             beta=novelty.beta,
             # a separate intrinsic stream may be non-episodic; the combined reward is not
             episodic_return_filter=novelty.episodic if novelty.intrinsic_critic else True,
+            # env.normalize_reward: the bonus shares the extrinsic reward's divisor (novelty.scale_with_reward)
+            reward_scale=reward_scale if novelty.scale_with_reward else None,
         )
         # statistics are merged once per batch in train(), not once per epoch
         self.loss = NoveltyLoss(model, update_fraction=novelty.update_fraction, update_obs_stats=False)

@@ -123,6 +123,20 @@ class NoveltyRewardTransform(Transform):
             to ``"done"``.
         episodic_return_filter: whether the return filter restarts at episode ends
             (see above). Defaults to ``True``.
+        reward_scale: a :class:`~curiosity_rl.transforms.RunningRewardScale` that scales the
+            extrinsic reward before this transform sees it (reward scaling, Engstrom et al.
+            2020). The intrinsic reward (after ``normalization``) is then divided by the
+            scaler's current :meth:`~curiosity_rl.transforms.RunningRewardScale.divisor` too, so
+            that ``total = (r_ext + beta * r_int) / sigma_R`` (up to the scaler's clip): the
+            scaling stays an optimisation aid that does not change the objective, and
+            ``beta`` weighs the bonus against the *raw* extrinsic reward, as in the report's
+            ``r = r_ext + beta * r_int`` (sec. 5.2). Without it, a bonus normalised to unit
+            scale next to an extrinsic reward divided by sigma_R (~100 on MuJoCo locomotion)
+            would weigh about a hundred times more. Inside a
+            :class:`~torchrl.envs.TransformedEnv` (the scaler earlier in the stack) each step
+            uses the divisor that step's extrinsic reward was divided by; on a collected batch
+            the scaler's divisor at the time of the call. Held by reference, not as a submodule
+            (its state is the scaler's own). Defaults to ``None`` (no division).
 
     Examples:
         >>> import torch
@@ -167,6 +181,7 @@ class NoveltyRewardTransform(Transform):
         reward_key: NestedKey = "reward",
         done_key: NestedKey = "done",
         episodic_return_filter: bool = True,
+        reward_scale: Transform | None = None,
     ):
         if not isinstance(model, nn.Module):
             raise TypeError(f"model must be an nn.Module, got {type(model).__name__}.")
@@ -189,6 +204,11 @@ class NoveltyRewardTransform(Transform):
             raise ValueError(f"gamma must be in [0, 1], got {gamma}.")
         if not beta >= 0.0:
             raise ValueError(f"beta must be a non-negative number, got {beta}.")
+        if reward_scale is not None and not callable(getattr(reward_scale, "divisor", None)):
+            raise TypeError(
+                "reward_scale must be a RunningRewardScale (an object with a divisor() method), "
+                f"got {type(reward_scale).__name__}."
+            )
         super().__init__(in_keys=in_keys, out_keys=out_keys)
         self.model = model
         self.normalization = normalization
@@ -198,6 +218,9 @@ class NoveltyRewardTransform(Transform):
         self.reward_key = unravel_key(reward_key)
         self.done_key = unravel_key(done_key)
         self.episodic_return_filter = bool(episodic_return_filter)
+        # a tuple, so that nn.Module does not register the scaler as a submodule (its state
+        # belongs to the env's transform stack and is checkpointed there)
+        self._reward_scale = () if reward_scale is None else (reward_scale,)
         if normalization == "reward_std":
             self.reward_stats = RunningMeanStd(())
         elif normalization == "return_std":
@@ -324,7 +347,14 @@ class NoveltyRewardTransform(Transform):
         """Forgets the per-env running returns (the statistics are kept)."""
         self.running_return = None
 
+    @property
+    def reward_scale(self) -> Transform | None:
+        """The extrinsic reward's scaler whose divisor the bonus shares, or ``None``."""
+        return self._reward_scale[0] if self._reward_scale else None
+
     def _write(self, next_tensordict: TensorDictBase, intrinsic: torch.Tensor) -> None:
+        if self._reward_scale:  # the bonus in the scaled extrinsic reward's units
+            intrinsic = intrinsic / self._reward_scale[0].divisor()
         reward = next_tensordict.get(self.reward_key, None)
         if reward is not None:
             intrinsic = intrinsic.to(reward.dtype)

@@ -90,9 +90,15 @@ class RunningRewardScale(Transform):
         self.register_buffer("returns", torch.zeros(0, dtype=torch.float64))
 
     # -- pure scaling (works on any batch) --------------------------------------------
+    def divisor(self) -> float:
+        """The current divisor of the rewards, ``sqrt(var(R) + var_epsilon)``: what a reward
+        scaled now is divided by (before the clip). A
+        :class:`~curiosity_rl.transforms.NoveltyRewardTransform` given this scaler divides its
+        bonus by the same number (its ``reward_scale`` argument)."""
+        return (float(self.stats.var) + self.var_epsilon) ** 0.5
+
     def _apply_transform(self, reward: torch.Tensor) -> torch.Tensor:
-        scale = float(self.stats.var) + self.var_epsilon
-        out = reward.div(scale ** 0.5).clamp_(-self.clip, self.clip)
+        out = reward.div(self.divisor()).clamp_(-self.clip, self.clip)
         finite = torch.isfinite(reward)
         if not bool(finite.all()):  # keep NaN / inf visible to the guard downstream
             out = torch.where(finite, out, reward)
