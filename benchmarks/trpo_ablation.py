@@ -77,6 +77,10 @@ CANDIDATES_1M: dict[str, tuple[list[str], str]] = {
     **_ZOO,
     "zoo": ([o for name, (over, _) in _ZOO.items() if name != "maxkl004" for o in over],
             "every zoo difference but the HalfCheetah-only trust region"),
+    # Tianshou's MuJoCo TRPO (the published HalfCheetah/Humanoid figures) starts from log std -0.5;
+    # Andrychowicz et al. 2020 ("What Matters in On-Policy RL", sec. 3.2) found a lower initial std
+    # better. Screened first against HalfCheetah's flips (BENCHMARKS.md section 4, session 11).
+    "std-0.5": (["model.init_log_std=-0.5"], "initial std exp(-0.5) = 0.61 instead of 1 (Tianshou's TRPO)"),
 }
 
 
