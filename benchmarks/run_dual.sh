@@ -117,3 +117,15 @@ python benchmarks/learning.py --tag sparse_ar4_3M_ent001 --frames 3000000 --seed
 python benchmarks/learning.py --tag sparse_pend_ar4_3M --frames 3000000 --seeds 0 1 2 3 --set $S \
   --configs sparse/trpo_pendulum_ar4 sparse/dual_pendulum_ar4
 #    Table and goal: python benchmarks/dual_sparse.py --out benchmarks/results/dual_sparse.md
+#    6 (session 11). HalfCheetah's flips: a 500k-frame, 8-seed posture screen (python benchmarks/gait.py <tag>) of
+#        the initial std (std 1 = base.yaml; -0.5 = std 0.61, Tianshou's), TRPO and Dual TRPO; std 0.61 ships in
+#        configs/{trpo,dual}_halfcheetah.yaml. Then HalfCheetah's dense row again on it, seeds 0-4 (the --set keeps
+#        the tag's meaning; the other three tasks' rows stand: their configs did not change). Table: python
+#        benchmarks/dual_final.py --tag 1M_final_hcstd --out benchmarks/results/dual_final_hcstd.md
+#        (std 1: the runs were made before std 0.61 shipped in these files, so without the model.init_log_std=0.0)
+python benchmarks/learning.py --set eval.final_episodes=5 model.init_log_std=0.0 --tag hc_flip_500k --frames 500000 \
+  --seeds 0 1 2 3 4 5 6 7 --configs trpo_halfcheetah dual_halfcheetah
+python benchmarks/learning.py --set eval.final_episodes=5 model.init_log_std=-0.5 --tag hc_flip_500k_std-0.5 \
+  --frames 500000 --seeds 0 1 2 3 4 5 6 7 --configs trpo_halfcheetah dual_halfcheetah
+python benchmarks/learning.py --set eval.final_episodes=10 model.init_log_std=-0.5 --tag 1M_final_hcstd \
+  --seeds 0 1 2 3 4 --configs trpo_halfcheetah dual_halfcheetah
