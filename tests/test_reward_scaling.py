@@ -58,9 +58,10 @@ def scripted_env(rewards, dones=None, **kwargs) -> TransformedEnv:
 
 def by_hand(rewards, dones, clip=10.0):
     """The accumulator, the running variance (a pseudo-sample of weight EPS_COUNT, mean 0 and
-    variance 1, merged with every finite R seen so far) and the scaled rewards, in floats."""
+    variance 1, merged with every finite R seen so far), the scaled rewards, and the divisor
+    sqrt(var + EPS_VAR) after each step, in floats."""
     n, steps = len(rewards), len(rewards[0])
-    acc, seen, out = [0.0] * n, [], [[None] * steps for _ in range(n)]
+    acc, seen, out, divisors = [0.0] * n, [], [[None] * steps for _ in range(n)], []
     for t in range(steps):
         for i in range(n):
             if math.isfinite(rewards[i][t]):
@@ -69,12 +70,13 @@ def by_hand(rewards, dones, clip=10.0):
         weight = EPS_COUNT + len(seen)
         mean = sum(seen) / weight
         var = (EPS_COUNT * 1.0 + sum(x * x for x in seen)) / weight - mean * mean
+        divisors.append(math.sqrt(var + EPS_VAR))
         for i in range(n):
             r = rewards[i][t]
             out[i][t] = r if not math.isfinite(r) else max(-clip, min(clip, r / math.sqrt(var + EPS_VAR)))
             if dones[i][t]:
                 acc[i] = 0.0
-    return out, acc, mean, var, weight
+    return out, acc, mean, var, weight, divisors
 
 
 REWARDS = [[1.0, 2.0, -1.0, 0.5, 3.0, 0.0], [0.5, 0.5, 0.5, 4.0, -2.0, 1.5]]
@@ -85,7 +87,7 @@ def test_scaled_rewards_equal_the_by_hand_accumulator_and_running_variance():
     env = scripted_env(torch.tensor(REWARDS), torch.tensor(DONES), clip=3.0)
     scale = env.transform
     td = env.rollout(6, break_when_any_done=False)  # copy 0 is reset (alone) after step 2
-    out, acc, mean, var, weight = by_hand(REWARDS, DONES, clip=3.0)
+    out, acc, mean, var, weight, _ = by_hand(REWARDS, DONES, clip=3.0)
     torch.testing.assert_close(td["next", "reward"].squeeze(-1), torch.tensor(out), rtol=1e-6, atol=1e-6)
     assert td["next", "reward"][:, 0].abs().max() == 3.0  # the first step's 4.0 was clipped
     assert td["next", "reward"].dtype == torch.float32
@@ -164,7 +166,7 @@ def test_non_finite_rewards_stay_out_of_the_statistics():
     env = scripted_env(torch.tensor(rewards))
     scale = env.transform
     td = env.rollout(4, break_when_any_done=False)
-    out, acc, mean, var, weight = by_hand(rewards, dones)
+    out, acc, mean, var, weight, _ = by_hand(rewards, dones)
     got = td["next", "reward"].squeeze(-1)
     assert torch.isnan(got[1, 1]) and got[0, 2] == inf  # still visible downstream, not clipped
     finite = torch.isfinite(torch.tensor(rewards))
@@ -287,23 +289,6 @@ class StepNovelty(torch.nn.Module):
         return obs[..., :1].clone()
 
 
-def by_hand_divisors(rewards, dones):
-    """sqrt(var(R) + EPS_VAR) after each step (all copies' R of the step merged), as by_hand."""
-    n, steps = len(rewards), len(rewards[0])
-    acc, seen, out = [0.0] * n, [], []
-    for t in range(steps):
-        for i in range(n):
-            acc[i] = GAMMA * acc[i] + rewards[i][t]
-            seen.append(acc[i])
-        weight = EPS_COUNT + len(seen)
-        mean = sum(seen) / weight
-        out.append(math.sqrt((EPS_COUNT + sum(x * x for x in seen)) / weight - mean * mean + EPS_VAR))
-        for i in range(n):
-            if dones[i][t]:
-                acc[i] = 0.0
-    return out
-
-
 def test_bonus_is_divided_by_the_extrinsic_divisor_in_an_env_and_on_a_batch():
     """total = (r + beta * r_int) / sigma_R: with ``reward_scale`` the bonus is divided by the very
     divisor the step's extrinsic reward was divided by (env mode), or by the scaler's current one
@@ -324,7 +309,7 @@ def test_bonus_is_divided_by_the_extrinsic_divisor_in_an_env_and_on_a_batch():
     check_env_specs(scaled_env()[0])
     env, scale, bonus = scaled_env()
     td = env.rollout(6, break_when_any_done=False)
-    divisors = torch.tensor(by_hand_divisors(REWARDS, DONES))
+    divisors = torch.tensor(by_hand(REWARDS, DONES)[-1])
     novelty = td["next", "observation"].squeeze(-1)  # [2, 6]: the step count
     intrinsic = td["next", "intrinsic_reward"].squeeze(-1)
     torch.testing.assert_close(intrinsic, novelty / divisors, rtol=1e-6, atol=1e-6)
@@ -364,8 +349,9 @@ def test_a_real_trpo_exp_run_divides_its_bonus_by_the_reward_scale(tmp_path):
     shared, unscaled = tmp_path / "shared", tmp_path / "unscaled"
     train(load_config(None, tiny + [f"output_dir={shared}"]))
     train(load_config(None, tiny + ["novelty.scale_with_reward=false", f"output_dir={unscaled}"]))
-    state = load_checkpoint(shared / "checkpoints" / "last.pt")["reward_scale"]
-    divisor = (state["stats.var"].item() + EPS_VAR) ** 0.5
+    scaler = RunningRewardScale(gamma=0.99)
+    scaler.load_state_dict(load_checkpoint(shared / "checkpoints" / "last.pt")["reward_scale"])
+    divisor = scaler.divisor()
     # ~3.6 after one batch of the initial policy (~120 after 1M frames of learning): not 1
     assert divisor > 2
     (row,), (plain,) = read_metrics(shared), read_metrics(unscaled)

@@ -353,8 +353,8 @@ class NoveltyRewardTransform(Transform):
         return self._reward_scale[0] if self._reward_scale else None
 
     def _write(self, next_tensordict: TensorDictBase, intrinsic: torch.Tensor) -> None:
-        if self._reward_scale:  # the bonus in the scaled extrinsic reward's units
-            intrinsic = intrinsic / self._reward_scale[0].divisor()
+        if self.reward_scale is not None:  # the bonus in the scaled extrinsic reward's units
+            intrinsic = intrinsic / self.reward_scale.divisor()
         reward = next_tensordict.get(self.reward_key, None)
         if reward is not None:
             intrinsic = intrinsic.to(reward.dtype)
