@@ -19,6 +19,11 @@ both have finished:
 With ``--screen-tag``, each mechanism screened on these defaults (``dual_<task>_<mechanism>``,
 configs/screen/) gets a row under its task, against the same TRPO runs on the seeds it shares,
 and a mechanism screened on every task its own aggregate line (``aggregate_screens`` in the JSON).
+
+With ``--shipped``, each task's row comes from the runs that measured the *shipped* configs
+(:data:`SHIPPED`: the tag and file stem of TRPO's and Dual TRPO's runs per task), so the goal is
+judged on what a user gets: ``python benchmarks/dual_final.py --shipped --out
+benchmarks/results/dual_final_shipped.md``.
 """
 from __future__ import annotations
 
@@ -40,6 +45,16 @@ from dual_screen import runs as load  # noqa: E402  (seed -> run JSON for <stem>
 TASKS = ("hopper", "walker", "halfcheetah", "humanoid")
 TOLERANCE = 0.05  # the goal: Dual's mean final return >= TRPO's - 5%
 
+# Where the runs of the shipped configs/{trpo,dual}_<task>.yaml are, per task: (tag, stem) of TRPO's
+# and of Dual TRPO's. Dual's default became sync_kl 0.01 in session 7 (screened as ``synckl`` on top
+# of 1M_final's TRPO runs); HalfCheetah's pair was rerun on its own std 0.61 in sessions 11-12.
+SHIPPED: dict[str, tuple[tuple[str, str], tuple[str, str]]] = {
+    "hopper": (("1M_final", "trpo_hopper"), ("1M_final_screen", "dual_hopper_synckl")),
+    "walker": (("1M_final", "trpo_walker"), ("1M_final_screen", "dual_walker_synckl")),
+    "halfcheetah": (("1M_final_hcstd", "trpo_halfcheetah"), ("1M_final_hcstd", "dual_halfcheetah")),
+    "humanoid": (("1M_final", "trpo_humanoid"), ("1M_final_screen", "dual_humanoid_synckl")),
+}
+
 
 def final(record: dict) -> float:
     return float(record["summary"]["final_eval_return_mean"])
@@ -54,18 +69,24 @@ def iqm_ci(scores: np.ndarray, reps: int = 20_000, seed: int = 0) -> tuple[float
     return _iqm_ci({"x": scores}, reps, seed)["x"]
 
 
-def build(tag: str, reps: int = 20_000, screen_tag: str | None = None) -> tuple[str, dict]:
-    folder = LEARNING / tag
+def build(tag: str, reps: int = 20_000, screen_tag: str | None = None,
+          sources: dict[str, tuple[tuple[str, str], tuple[str, str]]] | None = None) -> tuple[str, dict]:
+    """The goal table of ``tag``'s ``trpo_<task>``/``dual_<task>`` runs, or, with ``sources``
+    (task -> ((tag, stem) of TRPO, (tag, stem) of Dual), e.g. :data:`SHIPPED`), of those runs."""
+    named = sources is not None
+    if sources is None:
+        sources = {task: ((tag, f"trpo_{task}"), (tag, f"dual_{task}")) for task in TASKS}
     lines = ["| task | seeds | TRPO final per seed | Dual final per seed | TRPO mean | Dual mean | Dual vs TRPO "
              "| goal (>= -5%) | last-5 TRPO | last-5 Dual | last-5 vs TRPO |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
-    result: dict = {"tag": tag, "tasks": {}}
+    result: dict = {"tag": tag, "sources": {t: [list(a), list(b)] for t, (a, b) in sources.items()}, "tasks": {}}
     screens = LEARNING / screen_tag if screen_tag else None
     # the runs each Dual variant ("" = the base runs of --tag) has, by task: the aggregate reuses them
     trpo_runs: dict[str, dict] = {}
     dual_runs: dict[str, dict[str, dict]] = {"": {}}
-    for task in TASKS:
-        trpo, dual = load(folder, f"trpo_{task}"), load(folder, f"dual_{task}")
+    for task in (t for t in TASKS if t in sources):
+        (trpo_tag, trpo_stem), (dual_tag, dual_stem) = sources[task]
+        trpo, dual = load(LEARNING / trpo_tag, trpo_stem), load(LEARNING / dual_tag, dual_stem)
         seeds = sorted(set(trpo) & set(dual))
         if not seeds:
             continue
@@ -97,6 +118,10 @@ def build(tag: str, reps: int = 20_000, screen_tag: str | None = None) -> tuple[
                 f"{ratio:+.1%} | {'yes' if met else 'no'} | {statistics.mean(t5):.0f} | {statistics.mean(d5):.0f} | "
                 f"{ratio5:+.1%} |")
     text = "\n".join(lines)
+    if named:
+        text += "\n\nRuns (tag/stem, benchmarks/results/learning/): " + "; ".join(
+            f"{task} TRPO {a[0]}/{a[1]}, Dual {b[0]}/{b[1]}" for task, (a, b) in sources.items()
+            if task in result["tasks"])
     tasks = list(result["tasks"])
     if tasks:
         # one IQM line per Dual variant run on every task, on the seeds it shares with TRPO on all
@@ -129,12 +154,14 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--tag", default="1M_final")
     parser.add_argument("--screen-tag", help="also list the screened mechanisms of this tag (dual_<task>_<mech>)")
+    parser.add_argument("--shipped", action="store_true",
+                        help="each task's rows from the runs of the shipped configs (SHIPPED), not --tag's")
     parser.add_argument("--out", type=Path, help="write the table here (and the numbers beside it as .json)")
     parser.add_argument("--reps", type=int, default=20_000, help="bootstrap resamples")
     args = parser.parse_args(argv)
-    text, result = build(args.tag, args.reps, args.screen_tag)
+    text, result = build(args.tag, args.reps, args.screen_tag, SHIPPED if args.shipped else None)
     if not result["tasks"]:
-        print(f"no finished TRPO/Dual pairs under {LEARNING / args.tag}", file=sys.stderr)
+        print(f"no finished TRPO/Dual pairs under {LEARNING}", file=sys.stderr)
         return 1
     emit(text, result, args.out)
     return 0

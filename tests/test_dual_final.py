@@ -68,3 +68,32 @@ def test_bootstrap_cis_are_reproducible_and_leave_numpy_global_rng_alone():
     assert (np.random.get_state()[1] == before).all()
     np.random.rand(7)  # another global state: the same CI
     assert dual_final.iqm_ci(scores, reps=500) == first
+
+
+def test_named_sources_take_each_tasks_rows_from_its_own_tag_and_stem(tmp_path, monkeypatch):
+    """--shipped: a task's TRPO and Dual runs may live under other tags and stems than --tag's."""
+    monkeypatch.setattr(dual_final, "LEARNING", tmp_path)
+    for seed in (0, 1):
+        write(tmp_path / "old", "trpo_hopper", seed, 100.0, [100.0] * 5)
+        write(tmp_path / "old", "dual_hopper", seed, 10.0, [10.0] * 5)  # not the shipped Dual: ignored
+        write(tmp_path / "screen", "dual_hopper_synckl", seed, 110.0, [110.0] * 5)
+        write(tmp_path / "rerun", "trpo_walker", seed, 200.0, [200.0] * 5)
+        write(tmp_path / "rerun", "dual_walker", seed, 180.0 + seed, [180.0] * 5)
+    write(tmp_path / "old", "trpo_walker", 0, 9999.0, [9999.0] * 5)  # superseded by the rerun: ignored
+    sources = {"hopper": (("old", "trpo_hopper"), ("screen", "dual_hopper_synckl")),
+               "walker": (("rerun", "trpo_walker"), ("rerun", "dual_walker"))}
+    text, result = dual_final.build("old", reps=200, sources=sources)
+    assert result["tasks"]["hopper"]["dual"] == [110.0, 110.0]
+    assert result["tasks"]["hopper"]["ratio"] == pytest.approx(0.10)
+    assert result["tasks"]["walker"]["trpo"] == [200.0, 200.0]
+    assert result["tasks"]["walker"]["ratio"] == pytest.approx(180.5 / 200 - 1) and not result["tasks"]["walker"]["goal_met"]
+    assert result["aggregate"]["tasks"] == ["hopper", "walker"] and result["aggregate"]["seeds"] == [0, 1]
+    assert "hopper TRPO old/trpo_hopper, Dual screen/dual_hopper_synckl" in text
+    assert result["sources"]["walker"] == [["rerun", "trpo_walker"], ["rerun", "dual_walker"]]
+
+
+def test_shipped_sources_name_each_task_once_and_existing_configs():
+    assert set(dual_final.SHIPPED) == set(TASKS)
+    for task, ((_, trpo_stem), (_, dual_stem)) in dual_final.SHIPPED.items():
+        assert trpo_stem == f"trpo_{task}" and dual_stem.startswith(f"dual_{task}")
+        assert (ROOT / "configs" / f"{trpo_stem}.yaml").exists() and (ROOT / "configs" / f"dual_{task}.yaml").exists()
