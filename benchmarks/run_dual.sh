@@ -129,3 +129,13 @@ python benchmarks/learning.py --set eval.final_episodes=5 model.init_log_std=-0.
   --frames 500000 --seeds 0 1 2 3 4 5 6 7 --configs trpo_halfcheetah dual_halfcheetah
 python benchmarks/learning.py --set eval.final_episodes=10 model.init_log_std=-0.5 --tag 1M_final_hcstd \
   --seeds 0 1 2 3 4 --configs trpo_halfcheetah dual_halfcheetah
+#    The goal on the shipped configs (each task's runs named in dual_final.py's SHIPPED):
+#        python benchmarks/dual_final.py --shipped --out benchmarks/results/dual_final_shipped.md
+# 7 (session 12). Bonus robustness (step 4) on seeds 3-4 as well (Dual at beta 0.1 = step 3b's synckl seeds 3-4):
+for beta in 1 5; do
+  python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=$beta --tag 1M_beta$beta \
+    --seeds 3 4 --configs dual_walker trpo_nrnd_walker
+done
+python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=0.1 --tag 1M_beta0.1 \
+  --seeds 3 4 --configs trpo_nrnd_walker
+#    Table and goal: python benchmarks/dual_beta.py --out benchmarks/results/dual_beta.md
