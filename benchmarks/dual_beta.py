@@ -8,7 +8,8 @@ frames, 10 final episodes): for each algorithm and bonus weight β ∈ {0.1, 1, 
 :data:`SOURCES` (tag, run stem). Dual TRPO at β 0.1 is its shipped default, the 5-seed dense
 benchmark's ``1M_final_screen/dual_walker_synckl`` runs; TRPO-EXP NRND at β 0.1 reran on the
 current generic defaults (``1M_beta0.1``). TRPO (``1M_final/trpo_walker``), which has no bonus,
-is the reference row.
+is the reference row. Mechanisms screened at one β (:data:`SCREENS`) get rows of their own, against
+the shipped algorithm's β 0.1 runs; the goal is read from the shipped rows only.
 
 Per algorithm and β: the final deterministic return per seed, its mean, and its change from the
 same algorithm's β 0.1 mean on the seeds both have; also the mean of the last five evaluations.
@@ -41,6 +42,16 @@ SOURCES: dict[str, dict[float, tuple[str, str]]] = {
                       5.0: ("1M_beta5", "trpo_nrnd_walker")},
 }
 REFERENCE = ("1M_final", "trpo_walker")
+# Mechanisms screened at one beta (session 12: at beta 5, where the shipped Dual falls): algorithm ->
+# label -> (beta, tag, stem). Each gets a row under its algorithm, its change against that
+# algorithm's *shipped* beta 0.1 runs on the seeds both have; no goal is read from them.
+SCREENS: dict[str, dict[str, tuple[float, str, str]]] = {
+    "Dual TRPO": {
+        "target_share 0.25": (5.0, "1M_beta5_share025", "dual_walker"),
+        "sync_kl 0.005": (5.0, "1M_beta5_synckl005", "dual_walker"),
+        "behavior_kl_coef 1": (5.0, "1M_beta5_klpen", "dual_walker"),
+    },
+}
 
 
 def _row(name: str, beta: str, seeds: list[int], finals: list[float], fives: list[float],
@@ -56,7 +67,8 @@ def _change(found: dict, base: dict, seeds: list[int], score) -> float:
 
 
 def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
-          reference: tuple[str, str] | None = REFERENCE) -> tuple[str, dict]:
+          reference: tuple[str, str] | None = REFERENCE,
+          screens: dict[str, dict[str, tuple[float, str, str]]] | None = SCREENS) -> tuple[str, dict]:
     lines = ["| algorithm (Walker2d-v5, 1M frames) | β | seeds | final per seed | mean final | vs β 0.1 "
              "| mean last-5 | vs β 0.1 |", "|---|---|---|---|---|---|---|---|"]
     result: dict = {"algorithms": {}}
@@ -78,6 +90,19 @@ def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
                                          "change_vs_0.1": change, "change_last5_vs_0.1": change5,
                                          "change_seeds": shared}
             lines.append(_row(name, f"{beta:g}", seeds, finals, fives, change, change5))
+        for label, (beta, tag, stem) in (screens or {}).get(name, {}).items():
+            found = load(LEARNING / tag, stem)
+            if not found:
+                continue
+            seeds, shared = sorted(found), sorted(set(found) & set(base))
+            change = change5 = None
+            if shared:
+                change, change5 = (_change(found, base, shared, score) for score in (final, last5))
+            finals, fives = [final(found[s]) for s in seeds], [last5(found[s]) for s in seeds]
+            entry.setdefault("screens", {})[label] = {
+                "beta": beta, "tag": tag, "seeds": seeds, "final": finals, "last5": fives,
+                "change_vs_0.1": change, "change_last5_vs_0.1": change5, "change_seeds": shared}
+            lines.append(_row(f"{name} + {label} (screen)", f"{beta:g}", seeds, finals, fives, change, change5))
         # the goal, on the seeds every beta of the grid has finished
         common = sorted(set.intersection(*(set(f) for f in by_beta.values()))) if by_beta else []
         if common and all(by_beta.values()):

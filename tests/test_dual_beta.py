@@ -54,3 +54,21 @@ def test_a_beta_without_runs_leaves_no_goal_and_a_missing_dual_is_no_crash(tmp_p
     text, result = dual_beta.build(SOURCES, reference=None)
     assert "goal" not in result["algorithms"]["Dual"] and result["algorithms"]["EXP"]["betas"] == {}
     assert "Goal" not in text
+
+
+def test_a_screen_row_compares_with_the_shipped_beta_01_runs_and_leaves_the_goal_alone(tmp_path, monkeypatch):
+    monkeypatch.setattr(dual_beta, "LEARNING", tmp_path)
+    for seed in (0, 1):
+        write(tmp_path / "a", "dual", seed, 100.0, [100.0] * 5)
+        write(tmp_path / "b1", "dual", seed, 100.0, [100.0] * 5)
+        write(tmp_path / "b5", "dual", seed, 50.0, [50.0] * 5)  # the shipped Dual falls at beta 5
+    write(tmp_path / "s5", "dual", 1, 98.0, [96.0] * 5)  # the screen has seed 1 only
+    screens = {"Dual": {"share": (5.0, "s5", "dual")}, "EXP": {"none": (5.0, "missing", "exp")}}
+    text, result = dual_beta.build(SOURCES, reference=None, screens=screens)
+    dual = result["algorithms"]["Dual"]
+    screen = dual["screens"]["share"]
+    assert screen["seeds"] == [1] and screen["change_seeds"] == [1]
+    assert screen["change_vs_0.1"] == pytest.approx(-0.02) and screen["change_last5_vs_0.1"] == pytest.approx(-0.04)
+    assert dual["goal"]["changes"]["5.0"] == pytest.approx(-0.5) and not dual["goal"]["no_fall"]  # shipped rows only
+    assert "| Dual + share (screen) | 5 | 1 | 98 | 98 | -2.0% | 96 | -4.0% |" in text
+    assert "screens" not in result["algorithms"]["EXP"]
