@@ -97,3 +97,16 @@ def test_shipped_sources_name_each_task_once_and_existing_configs():
     for task, ((_, trpo_stem), (_, dual_stem)) in dual_final.SHIPPED.items():
         assert trpo_stem == f"trpo_{task}" and dual_stem.startswith(f"dual_{task}")
         assert (ROOT / "configs" / f"{trpo_stem}.yaml").exists() and (ROOT / "configs" / f"dual_{task}.yaml").exists()
+
+
+def test_shipped_dual_runs_used_a_config_that_equals_the_shipped_task_config():
+    """A screen stem in SHIPPED (dual_<task>_<mechanism>) is only the shipped Dual if its screen file
+    resolves to configs/dual_<task>.yaml; HalfCheetah's rerun used the task file itself."""
+    from curiosity_rl.training.config import load_config
+
+    for task, (_, (_, dual_stem)) in dual_final.SHIPPED.items():
+        shipped = load_config(str(ROOT / "configs" / f"dual_{task}.yaml"), [])
+        if dual_stem == f"dual_{task}":
+            continue
+        screened = load_config(str(ROOT / "configs" / "screen" / f"{dual_stem}.yaml"), [])
+        assert screened == shipped, dual_stem
