@@ -66,6 +66,19 @@ def _change(found: dict, base: dict, seeds: list[int], score) -> float:
     return statistics.mean(score(found[s]) for s in seeds) / statistics.mean(score(base[s]) for s in seeds) - 1
 
 
+def _measure(found: dict, base: dict, compare: bool) -> tuple[dict, dict]:
+    """One row's numbers: ``found``'s finals and last-5 means per seed and, with ``compare``, their
+    change from ``base`` (the beta 0.1 runs) on the seeds both have; (JSON entry, _row's arguments)."""
+    seeds, shared = sorted(found), sorted(set(found) & set(base))
+    change = change5 = None
+    if compare and shared:
+        change, change5 = (_change(found, base, shared, score) for score in (final, last5))
+    finals, fives = [final(found[s]) for s in seeds], [last5(found[s]) for s in seeds]
+    entry = {"seeds": seeds, "final": finals, "last5": fives, "change_vs_0.1": change,
+             "change_last5_vs_0.1": change5, "change_seeds": shared}
+    return entry, {"seeds": seeds, "finals": finals, "fives": fives, "change": change, "change5": change5}
+
+
 def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
           reference: tuple[str, str] | None = REFERENCE,
           screens: dict[str, dict[str, tuple[float, str, str]]] | None = SCREENS) -> tuple[str, dict]:
@@ -78,31 +91,15 @@ def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
         base = by_beta.get(0.1, {})
         entry: dict = {"betas": {}}
         for beta, found in by_beta.items():
-            seeds = sorted(found)
-            if not seeds:
-                continue
-            shared = sorted(set(found) & set(base))
-            change = change5 = None
-            if shared and beta != 0.1:
-                change, change5 = (_change(found, base, shared, score) for score in (final, last5))
-            finals, fives = [final(found[s]) for s in seeds], [last5(found[s]) for s in seeds]
-            entry["betas"][str(beta)] = {"seeds": seeds, "final": finals, "last5": fives,
-                                         "change_vs_0.1": change, "change_last5_vs_0.1": change5,
-                                         "change_seeds": shared}
-            lines.append(_row(name, f"{beta:g}", seeds, finals, fives, change, change5))
+            if found:
+                entry["betas"][str(beta)], row = _measure(found, base, compare=beta != 0.1)
+                lines.append(_row(name, f"{beta:g}", **row))
         for label, (beta, tag, stem) in (screens or {}).get(name, {}).items():
             found = load(LEARNING / tag, stem)
-            if not found:
-                continue
-            seeds, shared = sorted(found), sorted(set(found) & set(base))
-            change = change5 = None
-            if shared:
-                change, change5 = (_change(found, base, shared, score) for score in (final, last5))
-            finals, fives = [final(found[s]) for s in seeds], [last5(found[s]) for s in seeds]
-            entry.setdefault("screens", {})[label] = {
-                "beta": beta, "tag": tag, "seeds": seeds, "final": finals, "last5": fives,
-                "change_vs_0.1": change, "change_last5_vs_0.1": change5, "change_seeds": shared}
-            lines.append(_row(f"{name} + {label} (screen)", f"{beta:g}", seeds, finals, fives, change, change5))
+            if found:
+                measured, row = _measure(found, base, compare=True)
+                entry.setdefault("screens", {})[label] = {"beta": beta, "tag": tag, **measured}
+                lines.append(_row(f"{name} + {label} (screen)", f"{beta:g}", **row))
         # the goal, on the seeds every beta of the grid has finished
         common = sorted(set.intersection(*(set(f) for f in by_beta.values()))) if by_beta else []
         if common and all(by_beta.values()):

@@ -1,12 +1,8 @@
 base: dual_base.yaml
 env:
   name: HalfCheetah-v5
-# HalfCheetah's own setting (issue 14's per-task rule; BENCHMARKS.md section 4, session 11): initial
-# std exp(-0.5) = 0.61 instead of base.yaml's 1 (Tianshou's MuJoCo TRPO; Andrychowicz et al. 2020).
-# At std 1 HalfCheetah runs often end on their back (~1,700 at 1M against ~5,000 upright): 500k
-# frames, seeds 0-7, 4 of 8 TRPO and 4 of 8 Dual TRPO runs on their back; at 0.61 0 of 8 TRPO and 0
-# of 4 Dual TRPO. TRPO at 1M, seeds 0-2: 4170, 6039, 3705, all upright (std 1 on these seeds: 4927,
-# 3304, 5378, also upright). Not the generic default: at 100k it costs Hopper-v5 (median 891 against
-# 1391; sb3-contrib 1275) though it helps Ant-v5 (960 against 84).
+# HalfCheetah's own initial std exp(-0.5) = 0.61, as in configs/trpo_halfcheetah.yaml (whose comment has
+# the flip screen that chose it). At 1M, seeds 0-4, Dual TRPO 6861, 6149, 5792, 5773, 4874 (mean 5890,
+# +23% on TRPO's 4788, none on its back; BENCHMARKS.md section 5, session 12).
 model:
   init_log_std: -0.5
