@@ -9,7 +9,10 @@ frames, 10 final episodes): for each algorithm and bonus weight β ∈ {0.1, 1, 
 benchmark's ``1M_final_screen/dual_walker_synckl`` runs; TRPO-EXP NRND at β 0.1 reran on the
 current generic defaults (``1M_beta0.1``). TRPO (``1M_final/trpo_walker``), which has no bonus,
 is the reference row. Mechanisms screened at one β (:data:`SCREENS`) get rows of their own, against
-the shipped algorithm's β 0.1 runs; the goal is read from the shipped rows only.
+the shipped algorithm's β 0.1 runs; the goal is read from the shipped rows only. A candidate
+default run over the whole grid (:data:`CANDIDATES`, session 13) is an algorithm of its own: its
+rows and its goal are against its own β 0.1 runs, and its β 0.1 mean is also compared with the
+shipped algorithm's (``vs_shipped``: what adopting it would cost or gain at the shipped β).
 
 Per algorithm and β: the final deterministic return per seed, its mean, and its change from the
 same algorithm's β 0.1 mean on the seeds both have; also the mean of the last five evaluations.
@@ -48,9 +51,13 @@ REFERENCE = ("1M_final", "trpo_walker")
 SCREENS: dict[str, dict[str, tuple[float, str, str]]] = {
     "Dual TRPO": {
         "target_share 0.25": (5.0, "1M_beta5_share025", "dual_walker"),
-        "sync_kl 0.005": (5.0, "1M_beta5_synckl005", "dual_walker"),
-        "behavior_kl_coef 1": (5.0, "1M_beta5_klpen", "dual_walker"),
     },
+}
+# Candidate defaults run at every beta (session 13; the two best beta-5 screens of session 12, each one
+# option on configs/dual_walker.yaml): name -> (the shipped algorithm it would replace, its grid).
+CANDIDATES: dict[str, tuple[str, dict[float, tuple[str, str]]]] = {
+    "Dual TRPO + sync_kl 0.005": ("Dual TRPO", {b: (f"1M_beta{b:g}_synckl005", "dual_walker") for b in (0.1, 1.0, 5.0)}),
+    "Dual TRPO + behavior_kl_coef 1": ("Dual TRPO", {b: (f"1M_beta{b:g}_klpen", "dual_walker") for b in (0.1, 1.0, 5.0)}),
 }
 
 
@@ -81,15 +88,27 @@ def _measure(found: dict, base: dict, compare: bool) -> tuple[dict, dict]:
 
 def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
           reference: tuple[str, str] | None = REFERENCE,
-          screens: dict[str, dict[str, tuple[float, str, str]]] | None = SCREENS) -> tuple[str, dict]:
+          screens: dict[str, dict[str, tuple[float, str, str]]] | None = SCREENS,
+          candidates: dict[str, tuple[str, dict[float, tuple[str, str]]]] | None = CANDIDATES) -> tuple[str, dict]:
     lines = ["| algorithm (Walker2d-v5, 1M frames) | β | seeds | final per seed | mean final | vs β 0.1 "
              "| mean last-5 | vs β 0.1 |", "|---|---|---|---|---|---|---|---|"]
     result: dict = {"algorithms": {}}
     sentences = []
-    for name, grid in sources.items():
+    shipped_base: dict[str, dict] = {}
+    grids = {**{name: (None, grid) for name, grid in sources.items()}, **(candidates or {})}
+    for name, (shipped, grid) in grids.items():
         by_beta = {beta: load(LEARNING / tag, stem) for beta, (tag, stem) in grid.items()}
         base = by_beta.get(0.1, {})
         entry: dict = {"betas": {}}
+        if shipped is None:
+            shipped_base[name] = base
+        elif base and shipped_base.get(shipped):
+            # adopting the candidate at the shipped beta: its beta 0.1 runs against the shipped ones
+            entry["vs_shipped"], _ = _measure(base, shipped_base[shipped], compare=True)
+        if entry.get("vs_shipped", {}).get("change_vs_0.1") is not None:
+            sentences.append(f"{name} at β 0.1 against {shipped}'s, seeds "
+                             f"{','.join(map(str, entry['vs_shipped']['change_seeds']))}: "
+                             f"{entry['vs_shipped']['change_vs_0.1']:+.1%}")
         for beta, found in by_beta.items():
             if found:
                 entry["betas"][str(beta)], row = _measure(found, base, compare=beta != 0.1)

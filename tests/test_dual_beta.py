@@ -72,3 +72,23 @@ def test_a_screen_row_compares_with_the_shipped_beta_01_runs_and_leaves_the_goal
     assert dual["goal"]["changes"]["5.0"] == pytest.approx(-0.5) and not dual["goal"]["no_fall"]  # shipped rows only
     assert "| Dual + share (screen) | 5 | 1 | 98 | 98 | -2.0% | 96 | -4.0% |" in text
     assert "screens" not in result["algorithms"]["EXP"]
+
+
+def test_a_candidate_is_judged_on_its_own_beta_01_and_compared_with_the_shipped_one(tmp_path, monkeypatch):
+    monkeypatch.setattr(dual_beta, "LEARNING", tmp_path)
+    for seed in (0, 1):
+        write(tmp_path / "a", "dual", seed, 100.0, [100.0] * 5)
+        write(tmp_path / "b1", "dual", seed, 100.0, [100.0] * 5)
+        write(tmp_path / "b5", "dual", seed, 50.0, [50.0] * 5)  # the shipped Dual falls at beta 5
+        write(tmp_path / "c0.1", "dual", seed, 90.0, [90.0] * 5)  # the candidate: 10% under at beta 0.1,
+        write(tmp_path / "c1", "dual", seed, 95.0, [95.0] * 5)  # and steady across beta
+    write(tmp_path / "c5", "dual", 0, 85.5, [85.5] * 5)  # beta 5 has seed 0 only
+    candidates = {"Dual + c": ("Dual", {b: (f"c{b:g}", "dual") for b in (0.1, 1.0, 5.0)})}
+    text, result = dual_beta.build(SOURCES, reference=None, screens=None, candidates=candidates)
+    cand, shipped = result["algorithms"]["Dual + c"], result["algorithms"]["Dual"]
+    assert not shipped["goal"]["no_fall"]
+    assert cand["goal"]["seeds"] == [0] and cand["goal"]["within_10pct"]
+    assert cand["goal"]["changes"]["5.0"] == pytest.approx(-0.05)  # against its own beta 0.1 (90), not 100
+    assert cand["vs_shipped"]["change_vs_0.1"] == pytest.approx(-0.10) and cand["vs_shipped"]["change_seeds"] == [0, 1]
+    assert "| Dual + c | 5 | 0 | 86 | 86 | -5.0% | 86 | -5.0% |" in text
+    assert "Dual + c at β 0.1 against Dual's, seeds 0,1: -10.0%" in text
