@@ -15,7 +15,9 @@ rows and its goal are against its own β 0.1 runs, and its β 0.1 mean is also c
 shipped algorithm's (``vs_shipped``: what adopting it would cost or gain at the shipped β).
 
 Per algorithm and β: the final deterministic return per seed, its mean, and its change from the
-same algorithm's β 0.1 mean on the seeds both have; also the mean of the last five evaluations.
+same algorithm's β 0.1 mean on the seeds both have, with a 95% bootstrap interval of that change
+(:func:`change_ci`: with 5 seeds of Walker2d the interval is about ±15% wide, wider than the goal's
+band); also the mean of the last five evaluations.
 The goal, checked on the seeds every β of an algorithm has finished:
 
 * Dual TRPO: from β 0.1 to 5 the target's mean final return moves by <= 10% (every β of the
@@ -30,6 +32,8 @@ import statistics
 import sys
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
@@ -37,6 +41,7 @@ from dual_final import final, last5, table_main  # noqa: E402
 from dual_screen import LEARNING  # noqa: E402
 from dual_screen import runs as load  # noqa: E402
 
+REPS = 10_000  # bootstrap resamples of change_ci
 TOLERANCE = 0.10  # the goal: Dual's mean final return moves by <= 10% from beta 0.1 to 5
 SOURCES: dict[str, dict[float, tuple[str, str]]] = {
     "Dual TRPO": {0.1: ("1M_final_screen", "dual_walker_synckl"), 1.0: ("1M_beta1", "dual_walker"),
@@ -62,10 +67,22 @@ CANDIDATES: dict[str, tuple[str, dict[float, tuple[str, str]]]] = {
 
 
 def _row(name: str, beta: str, seeds: list[int], finals: list[float], fives: list[float],
-         change: float | None, change5: float | None) -> str:
+         change: float | None, change5: float | None, ci: list[float] | None = None) -> str:
     pct = (lambda x: "—" if x is None else f"{x:+.1%}")
+    band = "—" if ci is None else f"[{ci[0]:+.0%}, {ci[1]:+.0%}]"
     return (f"| {name} | {beta} | {','.join(map(str, seeds))} | {', '.join(f'{v:.0f}' for v in finals)} | "
-            f"{statistics.mean(finals):.0f} | {pct(change)} | {statistics.mean(fives):.0f} | {pct(change5)} |")
+            f"{statistics.mean(finals):.0f} | {pct(change)} | {band} | {statistics.mean(fives):.0f} | {pct(change5)} |")
+
+
+def change_ci(found: list[float], base: list[float], reps: int = REPS, seed: int = 0) -> list[float]:
+    """95% percentile-bootstrap interval of mean(found) / mean(base) - 1, the seeds of each side
+    resampled on their own (a run at another beta shares only its initial parameters with the
+    same seed's base run). It shows how much of a move 5 seeds can tell from seed noise: Walker2d's
+    finals spread by ~1,000 around ~4,400, so a 10% band is about the width of the noise."""
+    rng = np.random.default_rng(seed)
+    f, b = np.asarray(found, dtype=float), np.asarray(base, dtype=float)
+    ratios = (rng.choice(f, (reps, f.size)).mean(1) / rng.choice(b, (reps, b.size)).mean(1)) - 1
+    return [float(np.percentile(ratios, 2.5)), float(np.percentile(ratios, 97.5))]
 
 
 def _change(found: dict, base: dict, seeds: list[int], score) -> float:
@@ -77,13 +94,14 @@ def _measure(found: dict, base: dict, compare: bool) -> tuple[dict, dict]:
     """One row's numbers: ``found``'s finals and last-5 means per seed and, with ``compare``, their
     change from ``base`` (the beta 0.1 runs) on the seeds both have; (JSON entry, _row's arguments)."""
     seeds, shared = sorted(found), sorted(set(found) & set(base))
-    change = change5 = None
+    change = change5 = ci = None
     if compare and shared:
         change, change5 = (_change(found, base, shared, score) for score in (final, last5))
+        ci = change_ci([final(found[s]) for s in shared], [final(base[s]) for s in shared])
     finals, fives = [final(found[s]) for s in seeds], [last5(found[s]) for s in seeds]
-    entry = {"seeds": seeds, "final": finals, "last5": fives, "change_vs_0.1": change,
+    entry = {"seeds": seeds, "final": finals, "last5": fives, "change_vs_0.1": change, "change_ci95": ci,
              "change_last5_vs_0.1": change5, "change_seeds": shared}
-    return entry, {"seeds": seeds, "finals": finals, "fives": fives, "change": change, "change5": change5}
+    return entry, {"seeds": seeds, "finals": finals, "fives": fives, "change": change, "change5": change5, "ci": ci}
 
 
 def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
@@ -91,7 +109,7 @@ def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
           screens: dict[str, dict[str, tuple[float, str, str]]] | None = SCREENS,
           candidates: dict[str, tuple[str, dict[float, tuple[str, str]]]] | None = CANDIDATES) -> tuple[str, dict]:
     lines = ["| algorithm (Walker2d-v5, 1M frames) | β | seeds | final per seed | mean final | vs β 0.1 "
-             "| mean last-5 | vs β 0.1 |", "|---|---|---|---|---|---|---|---|"]
+             "| 95% CI | mean last-5 | vs β 0.1 |", "|---|---|---|---|---|---|---|---|---|"]
     result: dict = {"algorithms": {}}
     sentences = []
     shipped_base: dict[str, dict] = {}
@@ -129,11 +147,15 @@ def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
                              "within_10pct": all(abs(c) <= TOLERANCE for c in changes.values()),
                              # the goal's spirit: no beta costs more than 10% (a rise is not a loss)
                              "no_fall": all(c >= -TOLERANCE for c in changes.values()),
-                             "falls": changes[max(changes)] < -TOLERANCE}
-            worst = max(changes.values(), key=abs)
+                             "falls": changes[max(changes)] < -TOLERANCE,
+                             "changes_ci95": {str(b): change_ci([final(by_beta[b][s]) for s in common],
+                                                                [final(by_beta[0.1][s]) for s in common])
+                                              for b in changes}}
+            worst = max(changes, key=lambda b: abs(changes[b]))
+            low, high = entry["goal"]["changes_ci95"][str(worst)]
             sentences.append(f"{name}, seeds {','.join(map(str, common))}: mean final "
                              + ", ".join(f"β {b:g} {m:.0f}" for b, m in mean.items())
-                             + f"; largest move from β 0.1 {worst:+.1%}"
+                             + f"; largest move from β 0.1 {changes[worst]:+.1%} (95% CI [{low:+.0%}, {high:+.0%}])"
                              + f" ({'within' if entry['goal']['within_10pct'] else 'outside'} 10%)")
         result["algorithms"][name] = entry
     if reference is not None:
