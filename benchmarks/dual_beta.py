@@ -42,6 +42,7 @@ from dual_screen import LEARNING  # noqa: E402
 from dual_screen import runs as load  # noqa: E402
 
 REPS = 10_000  # bootstrap resamples of change_ci
+CI_MIN_SEEDS = 3  # fewer shared seeds: no interval (one seed's "interval" is a point)
 TOLERANCE = 0.10  # the goal: Dual's mean final return moves by <= 10% from beta 0.1 to 5
 SOURCES: dict[str, dict[float, tuple[str, str]]] = {
     "Dual TRPO": {0.1: ("1M_final_screen", "dual_walker_synckl"), 1.0: ("1M_beta1", "dual_walker"),
@@ -97,7 +98,8 @@ def _measure(found: dict, base: dict, compare: bool) -> tuple[dict, dict]:
     change = change5 = ci = None
     if compare and shared:
         change, change5 = (_change(found, base, shared, score) for score in (final, last5))
-        ci = change_ci([final(found[s]) for s in shared], [final(base[s]) for s in shared])
+        if len(shared) >= CI_MIN_SEEDS:
+            ci = change_ci([final(found[s]) for s in shared], [final(base[s]) for s in shared])
     finals, fives = [final(found[s]) for s in seeds], [last5(found[s]) for s in seeds]
     entry = {"seeds": seeds, "final": finals, "last5": fives, "change_vs_0.1": change, "change_ci95": ci,
              "change_last5_vs_0.1": change5, "change_seeds": shared}
@@ -150,12 +152,15 @@ def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
                              "falls": changes[max(changes)] < -TOLERANCE,
                              "changes_ci95": {str(b): change_ci([final(by_beta[b][s]) for s in common],
                                                                 [final(by_beta[0.1][s]) for s in common])
-                                              for b in changes}}
+                                              for b in changes} if len(common) >= CI_MIN_SEEDS else None}
             worst = max(changes, key=lambda b: abs(changes[b]))
-            low, high = entry["goal"]["changes_ci95"][str(worst)]
+            band = ""
+            if entry["goal"]["changes_ci95"]:
+                low, high = entry["goal"]["changes_ci95"][str(worst)]
+                band = f" (95% CI [{low:+.0%}, {high:+.0%}])"
             sentences.append(f"{name}, seeds {','.join(map(str, common))}: mean final "
                              + ", ".join(f"β {b:g} {m:.0f}" for b, m in mean.items())
-                             + f"; largest move from β 0.1 {changes[worst]:+.1%} (95% CI [{low:+.0%}, {high:+.0%}])"
+                             + f"; largest move from β 0.1 {changes[worst]:+.1%}{band}"
                              + f" ({'within' if entry['goal']['within_10pct'] else 'outside'} 10%)")
         result["algorithms"][name] = entry
     if reference is not None:

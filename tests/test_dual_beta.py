@@ -42,10 +42,11 @@ def test_changes_are_against_beta_01_on_shared_seeds_and_the_goal_uses_common_se
     # the goal on the seeds all three betas have: seed 0
     assert dual["goal"]["seeds"] == [0] and dual["goal"]["within_10pct"] and not dual["goal"]["falls"]
     assert dual["goal"]["changes"]["5.0"] == pytest.approx(-0.08)
+    assert dual["goal"]["changes_ci95"] is None and dual["betas"]["1.0"]["change_ci95"] == pytest.approx([-0.05, -0.05])
     assert dual["goal"]["no_fall"] and not exp["goal"]["no_fall"]
     assert exp["goal"]["falls"] and not exp["goal"]["within_10pct"]
     assert "| Dual | 1 | 0,1,2 | 95, 95, 95 | 95 | -5.0% | [-5%, -5%] | 90 | -10.0% |" in text
-    assert "largest move from β 0.1 -80.0% (95% CI [-80%, -80%]) (outside 10%)" in text
+    assert "largest move from β 0.1 -80.0% (outside 10%)" in text
 
 
 def test_a_beta_without_runs_leaves_no_goal_and_a_missing_dual_is_no_crash(tmp_path, monkeypatch):
@@ -70,7 +71,7 @@ def test_a_screen_row_compares_with_the_shipped_beta_01_runs_and_leaves_the_goal
     assert screen["seeds"] == [1] and screen["change_seeds"] == [1]
     assert screen["change_vs_0.1"] == pytest.approx(-0.02) and screen["change_last5_vs_0.1"] == pytest.approx(-0.04)
     assert dual["goal"]["changes"]["5.0"] == pytest.approx(-0.5) and not dual["goal"]["no_fall"]  # shipped rows only
-    assert "| Dual + share (screen) | 5 | 1 | 98 | 98 | -2.0% | [-2%, -2%] | 96 | -4.0% |" in text
+    assert "| Dual + share (screen) | 5 | 1 | 98 | 98 | -2.0% | — | 96 | -4.0% |" in text
     assert "screens" not in result["algorithms"]["EXP"]
 
 
@@ -90,7 +91,7 @@ def test_a_candidate_is_judged_on_its_own_beta_01_and_compared_with_the_shipped_
     assert cand["goal"]["seeds"] == [0] and cand["goal"]["within_10pct"]
     assert cand["goal"]["changes"]["5.0"] == pytest.approx(-0.05)  # against its own beta 0.1 (90), not 100
     assert cand["vs_shipped"]["change_vs_0.1"] == pytest.approx(-0.10) and cand["vs_shipped"]["change_seeds"] == [0, 1]
-    assert "| Dual + c | 5 | 0 | 86 | 86 | -5.0% | [-5%, -5%] | 86 | -5.0% |" in text
+    assert "| Dual + c | 5 | 0 | 86 | 86 | -5.0% | — | 86 | -5.0% |" in text
     assert "Dual + c at β 0.1 against Dual's, seeds 0,1: -10.0%" in text
 
 
