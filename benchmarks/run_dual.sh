@@ -139,3 +139,16 @@ done
 python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=0.1 --tag 1M_beta0.1 \
   --seeds 3 4 --configs trpo_nrnd_walker
 #    Table and goal: python benchmarks/dual_beta.py --out benchmarks/results/dual_beta.md
+# 8 (session 13). The two best beta-5 screens of step 7 as candidate defaults, over the whole beta grid on
+#    Walker2d-v5 (dual_beta.py CANDIDATES; seeds 0-2 first; sync_kl 0.005 stopped at 3 seeds, behind at beta 0.1):
+for beta in 0.1 1 5; do
+  python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=$beta \
+    dual.behavior_kl_coef=1.0 --tag 1M_beta${beta}_klpen --seeds 0 1 2 3 4 --configs dual_walker
+  python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=$beta \
+    dual.sync_kl=0.005 --tag 1M_beta${beta}_synckl005 --seeds 0 1 2 --configs dual_walker
+done
+#    and the KL(mu||pi) penalty's dense rows (Walker2d's are its beta-0.1 runs above; TRPO's rows stand):
+python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 dual.behavior_kl_coef=1.0 \
+  --tag 1M_final_klpen --seeds 0 1 2 3 4 --configs dual_hopper dual_halfcheetah dual_humanoid
+#    Tables: python benchmarks/dual_beta.py --out benchmarks/results/dual_beta.md
+#            python benchmarks/dual_final.py --candidate klpen --out benchmarks/results/dual_final_klpen.md
