@@ -92,11 +92,19 @@ def sweep_dir(runs: Path, tag: str, name: str) -> Path:
     return runs / tag / name
 
 
+def seed_args(seeds: list[int]) -> list[str]:
+    """sweep.py's arguments for exactly ``seeds``: its ``--seeds`` reads a lone number as a *count*
+    (``--seeds 2`` = seeds 0 and 1), so one seed goes as a count of 1 from an offset."""
+    if len(seeds) == 1:
+        return ["--seeds", "1", "--seed-offset", str(seeds[0])]
+    return ["--seeds", ",".join(map(str, seeds))]
+
+
 def sweep_command(name: str, tasks: list[str], seeds: list[int], tag: str, runs: Path, num_cpus: int) -> list[str]:
     overrides, _ = candidates(tag)[name]
     frames = BUDGETS[tag]
     return [sys.executable, str(ROOT / "scripts" / "sweep.py"), "--config", str(CONFIG),
-            "--grid", "env.name=" + ",".join(tasks), "--seeds", ",".join(map(str, seeds)),
+            "--grid", "env.name=" + ",".join(tasks), *seed_args(seeds),
             "--set", f"collector.total_frames={frames}", "eval.episodes=10", f"eval.every_frames={frames}",
             *BASE_OVERRIDES[tag], *overrides, "--out", str(sweep_dir(runs, tag, name)), "--num-cpus", str(num_cpus)]
 

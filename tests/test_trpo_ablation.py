@@ -44,3 +44,14 @@ def test_1m_candidates_are_the_zoo_differences():
     assert kl == peers.ZOO["HalfCheetah-v5"]["target_kl"]
     cmd = trpo_ablation.sweep_command("cg25", ["Hopper-v5"], [0, 1], "1M", ROOT / "runs", 1)
     assert "collector.total_frames=1000000" in cmd and "trpo.cg_iters=25" in cmd and "value.lmbda=0.98" not in cmd
+
+
+@pytest.mark.parametrize("seeds", [[2], [0], [0, 1, 2], [3, 1]])
+def test_the_sweep_runs_exactly_the_seeds_asked_for(seeds):
+    """A lone seed is no count: `--seeds 2` to sweep.py means seeds 0 and 1 (session 13 ran those
+    twice instead of seed 2)."""
+    from curiosity_rl.experiments.sweep import _parse_seeds, build_parser
+
+    cmd = trpo_ablation.sweep_command("critic20x128", ["Hopper-v5"], seeds, "1M", ROOT / "runs", 1)
+    args, _ = build_parser().parse_known_args(cmd[2:])
+    assert _parse_seeds(args.seeds, args.seed_offset) == seeds
