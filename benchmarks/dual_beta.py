@@ -124,11 +124,10 @@ def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
             shipped_base[name] = base
         elif base and shipped_base.get(shipped):
             # adopting the candidate at the shipped beta: its beta 0.1 runs against the shipped ones
-            entry["vs_shipped"], _ = _measure(base, shipped_base[shipped], compare=True)
-        if entry.get("vs_shipped", {}).get("change_vs_0.1") is not None:
-            sentences.append(f"{name} at β 0.1 against {shipped}'s, seeds "
-                             f"{','.join(map(str, entry['vs_shipped']['change_seeds']))}: "
-                             f"{entry['vs_shipped']['change_vs_0.1']:+.1%}")
+            vs = entry["vs_shipped"] = _measure(base, shipped_base[shipped], compare=True)[0]
+            if vs["change_vs_0.1"] is not None:
+                sentences.append(f"{name} at β 0.1 against {shipped}'s, seeds "
+                                 f"{','.join(map(str, vs['change_seeds']))}: {vs['change_vs_0.1']:+.1%}")
         for beta, found in by_beta.items():
             if found:
                 entry["betas"][str(beta)], row = _measure(found, base, compare=beta != 0.1)
