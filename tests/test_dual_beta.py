@@ -102,3 +102,24 @@ def test_the_change_interval_resamples_each_side_and_is_a_point_without_spread()
     assert low == pytest.approx(-1.0) and high == pytest.approx(1.0)
     low, high = dual_beta.change_ci([110.0, 90.0, 100.0, 105.0, 95.0], [100.0] * 5)
     assert -0.10 < low < -0.02 and 0.02 < high < 0.10  # +-~6%: the spread of the mean of five
+
+
+def test_each_grid_run_recorded_its_algorithm_s_shipped_config_at_its_beta():
+    """The rows of SOURCES (the shipped algorithms) and of CANDIDATES (one option on top) were made with
+    configs/dual_walker.yaml / trpo_nrnd_walker.yaml as they stand now, at the row's β (and, for a
+    candidate, its option), up to the evaluation protocol (recorded_config.py)."""
+    from recorded_config import mismatches
+
+    configs = {"Dual TRPO": "dual_walker", "TRPO-EXP NRND": "trpo_nrnd_walker"}
+    grids = [(configs[name], (), grid) for name, grid in dual_beta.SOURCES.items()]
+    options = {"Dual TRPO + sync_kl 0.005": ("dual.sync_kl=0.005",),
+               "Dual TRPO + behavior_kl_coef 1": ("dual.behavior_kl_coef=1.0",)}
+    assert set(options) == set(dual_beta.CANDIDATES)
+    grids += [(configs[shipped], options[name], grid) for name, (shipped, grid) in dual_beta.CANDIDATES.items()]
+    for config, extra, grid in grids:
+        for beta, (tag, stem) in grid.items():
+            paths = sorted((dual_beta.LEARNING / tag).glob(f"{stem}_s*.json"))
+            assert paths, (tag, stem)
+            for path in paths:
+                found = mismatches(path, ROOT / "configs" / f"{config}.yaml", (f"novelty.beta={beta}", *extra))
+                assert found == [], (path, found)

@@ -12,6 +12,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import dual_final  # noqa: E402
 import dual_screen  # noqa: E402
+from recorded_config import mismatches  # noqa: E402
 
 TASKS = dual_final.TASKS
 
@@ -133,34 +134,14 @@ def test_every_candidate_names_each_task_and_its_shipped_config():
         assert all(stem == f"dual_{task}" for task, (_, stem) in runs.items()), name
 
 
-def _flat(tree: dict, prefix: str = "") -> dict:
-    out = {}
-    for key, value in tree.items():
-        out.update(_flat(value, f"{prefix}{key}.") if isinstance(value, dict) else {f"{prefix}{key}": value})
-    return out
-
 
 def test_each_shipped_run_recorded_the_config_a_user_gets_today():
     """Every run SHIPPED names (TRPO's and Dual's, every seed in benchmarks/results/) was made with the
-    settings of configs/{trpo,dual}_<task>.yaml as they stand now, up to the evaluation protocol, the seed
-    and where output went. A key a run did not record is an option added after it ran: the shipped file
-    must then leave it at its default (the old behaviour), or the run is no longer what a user gets."""
-    from omegaconf import OmegaConf
-
-    from curiosity_rl.training.config import Config, load_config
-
-    protocol = {"seed", "output_dir", "eval", "logger", "checkpoint", "torch_threads"}
-    defaults = _flat(OmegaConf.to_container(OmegaConf.structured(Config())))
+    settings of configs/{trpo,dual}_<task>.yaml as they stand now, up to the evaluation protocol
+    (recorded_config.py)."""
     for task, runs in dual_final.SHIPPED.items():
         for (tag, stem), config in zip(runs, (f"trpo_{task}", f"dual_{task}")):
-            shipped = _flat(OmegaConf.to_container(OmegaConf.structured(
-                load_config(str(ROOT / "configs" / f"{config}.yaml"), []))))
             paths = sorted((ROOT / "benchmarks" / "results" / "learning" / tag).glob(f"{stem}_s*.json"))
             assert paths, (tag, stem)
             for path in paths:
-                recorded = _flat(json.loads(path.read_text())["resolved_config"])
-                for key, value in shipped.items():
-                    if key.split(".")[0] in protocol:
-                        continue
-                    expected = recorded.get(key, defaults[key])
-                    assert value == expected, f"{path.name}: {key} shipped {value!r}, run {expected!r}"
+                assert mismatches(path, ROOT / "configs" / f"{config}.yaml") == [], path
