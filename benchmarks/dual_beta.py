@@ -9,10 +9,11 @@ frames, 10 final episodes): for each algorithm and bonus weight β ∈ {0.1, 1, 
 benchmark's ``1M_final_screen/dual_walker_synckl`` runs; TRPO-EXP NRND at β 0.1 reran on the
 current generic defaults (``1M_beta0.1``). TRPO (``1M_final/trpo_walker``), which has no bonus,
 is the reference row. Mechanisms screened at one β (:data:`SCREENS`) get rows of their own, against
-the shipped algorithm's β 0.1 runs; the goal is read from the shipped rows only. A candidate
-default run over the whole grid (:data:`CANDIDATES`, session 13) is an algorithm of its own: its
-rows and its goal are against its own β 0.1 runs, and its β 0.1 mean is also compared with the
-shipped algorithm's (``vs_shipped``: what adopting it would cost or gain at the shipped β).
+the β 0.1 runs of the algorithm they were screened on; no goal is read from them. Another default run
+over the whole grid (:data:`ALTERNATIVES`: a candidate default, or a former one) is an algorithm of its
+own: its rows and its goal are against its own β 0.1 runs, and its β 0.1 mean is also compared with
+the β 0.1 runs of the algorithm it is measured against (``vs``: what choosing it instead would cost or
+gain at the shipped β).
 
 Per algorithm and β: the final deterministic return per seed, its mean, and its change from the
 same algorithm's β 0.1 mean on the seeds both have, with a 95% bootstrap interval of that change
@@ -59,9 +60,9 @@ SCREENS: dict[str, dict[str, tuple[float, str, str]]] = {
         "target_share 0.25": (5.0, "1M_beta5_share025", "dual_walker"),
     },
 }
-# Candidate defaults run at every beta (session 13; the two best beta-5 screens of session 12, each one
-# option on configs/dual_walker.yaml): name -> (the shipped algorithm it would replace, its grid).
-CANDIDATES: dict[str, tuple[str, dict[float, tuple[str, str]]]] = {
+# Other defaults run at every beta: name -> (the algorithm it is measured against, named above it
+# here or in SOURCES; its grid).
+ALTERNATIVES: dict[str, tuple[str, dict[float, tuple[str, str]]]] = {
     "Dual TRPO + sync_kl 0.005": ("Dual TRPO", {b: (f"1M_beta{b:g}_synckl005", "dual_walker") for b in (0.1, 1.0, 5.0)}),
     "Dual TRPO + behavior_kl_coef 1": ("Dual TRPO", {b: (f"1M_beta{b:g}_klpen", "dual_walker") for b in (0.1, 1.0, 5.0)}),
 }
@@ -109,24 +110,23 @@ def _measure(found: dict, base: dict, compare: bool) -> tuple[dict, dict]:
 def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
           reference: tuple[str, str] | None = REFERENCE,
           screens: dict[str, dict[str, tuple[float, str, str]]] | None = SCREENS,
-          candidates: dict[str, tuple[str, dict[float, tuple[str, str]]]] | None = CANDIDATES) -> tuple[str, dict]:
+          alternatives: dict[str, tuple[str, dict[float, tuple[str, str]]]] | None = ALTERNATIVES
+          ) -> tuple[str, dict]:
     lines = ["| algorithm (Walker2d-v5, 1M frames) | β | seeds | final per seed | mean final | vs β 0.1 "
              "| 95% CI | mean last-5 | vs β 0.1 |", "|---|---|---|---|---|---|---|---|---|"]
     result: dict = {"algorithms": {}}
     sentences = []
-    shipped_base: dict[str, dict] = {}
-    grids = {**{name: (None, grid) for name, grid in sources.items()}, **(candidates or {})}
-    for name, (shipped, grid) in grids.items():
+    bases: dict[str, dict] = {}  # each grid's beta 0.1 runs, for the alternatives after it
+    grids = {**{name: (None, grid) for name, grid in sources.items()}, **(alternatives or {})}
+    for name, (against, grid) in grids.items():
         by_beta = {beta: load(LEARNING / tag, stem) for beta, (tag, stem) in grid.items()}
-        base = by_beta.get(0.1, {})
+        base = bases[name] = by_beta.get(0.1, {})
         entry: dict = {"betas": {}}
-        if shipped is None:
-            shipped_base[name] = base
-        elif base and shipped_base.get(shipped):
-            # adopting the candidate at the shipped beta: its beta 0.1 runs against the shipped ones
-            vs = entry["vs_shipped"] = _measure(base, shipped_base[shipped], compare=True)[0]
+        if against is not None and base and bases.get(against):
+            # choosing this one instead at the shipped beta: its beta 0.1 runs against the other's
+            vs = entry["vs"] = {"against": against, **_measure(base, bases[against], compare=True)[0]}
             if vs["change_vs_0.1"] is not None:
-                sentences.append(f"{name} at β 0.1 against {shipped}'s, seeds "
+                sentences.append(f"{name} at β 0.1 against {against}'s, seeds "
                                  f"{','.join(map(str, vs['change_seeds']))}: {vs['change_vs_0.1']:+.1%}")
         for beta, found in by_beta.items():
             if found:
@@ -140,7 +140,7 @@ def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
                 lines.append(_row(f"{name} + {label} (screen)", f"{beta:g}", **row))
         # the goal, on the seeds every beta of the grid has finished
         common = sorted(set.intersection(*(set(f) for f in by_beta.values()))) if by_beta else []
-        if common and all(by_beta.values()):
+        if common and all(by_beta.values()) and set(by_beta) - {0.1}:
             mean = {beta: statistics.mean(final(found[s]) for s in common) for beta, found in by_beta.items()}
             changes = {beta: mean[beta] / mean[0.1] - 1 for beta in mean if beta != 0.1}
             entry["goal"] = {"seeds": common, "mean": {str(b): m for b, m in mean.items()},

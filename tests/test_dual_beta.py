@@ -75,7 +75,7 @@ def test_a_screen_row_compares_with_the_shipped_beta_01_runs_and_leaves_the_goal
     assert "screens" not in result["algorithms"]["EXP"]
 
 
-def test_a_candidate_is_judged_on_its_own_beta_01_and_compared_with_the_shipped_one(tmp_path, monkeypatch):
+def test_an_alternative_is_judged_on_its_own_beta_01_and_compared_with_the_one_it_names(tmp_path, monkeypatch):
     monkeypatch.setattr(dual_beta, "LEARNING", tmp_path)
     for seed in (0, 1):
         write(tmp_path / "a", "dual", seed, 100.0, [100.0] * 5)
@@ -84,13 +84,17 @@ def test_a_candidate_is_judged_on_its_own_beta_01_and_compared_with_the_shipped_
         write(tmp_path / "c0.1", "dual", seed, 90.0, [90.0] * 5)  # the candidate: 10% under at beta 0.1,
         write(tmp_path / "c1", "dual", seed, 95.0, [95.0] * 5)  # and steady across beta
     write(tmp_path / "c5", "dual", 0, 85.5, [85.5] * 5)  # beta 5 has seed 0 only
-    candidates = {"Dual + c": ("Dual", {b: (f"c{b:g}", "dual") for b in (0.1, 1.0, 5.0)})}
-    text, result = dual_beta.build(SOURCES, reference=None, screens=None, candidates=candidates)
+    write(tmp_path / "d0.1", "dual", 0, 99.0, [99.0] * 5)  # an alternative measured against the first one
+    alternatives = {"Dual + c": ("Dual", {b: (f"c{b:g}", "dual") for b in (0.1, 1.0, 5.0)}),
+                    "Dual + c + d": ("Dual + c", {0.1: ("d0.1", "dual")})}
+    text, result = dual_beta.build(SOURCES, reference=None, screens=None, alternatives=alternatives)
     cand, shipped = result["algorithms"]["Dual + c"], result["algorithms"]["Dual"]
     assert not shipped["goal"]["no_fall"]
     assert cand["goal"]["seeds"] == [0] and cand["goal"]["within_10pct"]
     assert cand["goal"]["changes"]["5.0"] == pytest.approx(-0.05)  # against its own beta 0.1 (90), not 100
-    assert cand["vs_shipped"]["change_vs_0.1"] == pytest.approx(-0.10) and cand["vs_shipped"]["change_seeds"] == [0, 1]
+    assert cand["vs"]["against"] == "Dual"
+    assert cand["vs"]["change_vs_0.1"] == pytest.approx(-0.10) and cand["vs"]["change_seeds"] == [0, 1]
+    assert result["algorithms"]["Dual + c + d"]["vs"]["change_vs_0.1"] == pytest.approx(0.10)  # 99 against 90
     assert "| Dual + c | 5 | 0 | 86 | 86 | -5.0% | — | 86 | -5.0% |" in text
     assert "Dual + c at β 0.1 against Dual's, seeds 0,1: -10.0%" in text
 
@@ -105,7 +109,7 @@ def test_the_change_interval_resamples_each_side_and_is_a_point_without_spread()
 
 
 def test_each_grid_run_recorded_its_algorithm_s_shipped_config_at_its_beta():
-    """The rows of SOURCES (the shipped algorithms) and of CANDIDATES (one option on top) were made with
+    """The rows of SOURCES (the shipped algorithms) and of ALTERNATIVES (options on top) were made with
     configs/dual_walker.yaml / trpo_nrnd_walker.yaml as they stand now, at the row's β (and, for a
     candidate, its option), up to the evaluation protocol (recorded_config.py)."""
     from recorded_config import mismatches
@@ -114,8 +118,8 @@ def test_each_grid_run_recorded_its_algorithm_s_shipped_config_at_its_beta():
     grids = [(configs[name], (), grid) for name, grid in dual_beta.SOURCES.items()]
     options = {"Dual TRPO + sync_kl 0.005": ("dual.sync_kl=0.005",),
                "Dual TRPO + behavior_kl_coef 1": ("dual.behavior_kl_coef=1.0",)}
-    assert set(options) == set(dual_beta.CANDIDATES)
-    grids += [(configs[shipped], options[name], grid) for name, (shipped, grid) in dual_beta.CANDIDATES.items()]
+    assert set(options) == set(dual_beta.ALTERNATIVES)
+    grids += [(configs[shipped], options[name], grid) for name, (shipped, grid) in dual_beta.ALTERNATIVES.items()]
     for config, extra, grid in grids:
         for beta, (tag, stem) in grid.items():
             paths = sorted((dual_beta.LEARNING / tag).glob(f"{stem}_s*.json"))
