@@ -152,3 +152,15 @@ python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.
   --tag 1M_final_klpen --seeds 0 1 2 3 4 --configs dual_hopper dual_halfcheetah dual_humanoid
 #    Tables: python benchmarks/dual_beta.py --out benchmarks/results/dual_beta.md
 #            python benchmarks/dual_final.py --candidate klpen --out benchmarks/results/dual_final_klpen.md
+# 9 (session 14). klpen's dense row above misses the dense goal on Humanoid-v5 (-10.7%), so the shipped Dual stays;
+#    its bonus robustness on seeds 5-9 as well (5 seeds give a 95% CI ~30-40 points wide), beta 0.1 on the runs'
+#    own screen file (the tag and stem of dual_beta.py SOURCES):
+for seed in 5 6 7 8 9; do
+  python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 --tag 1M_final_screen \
+    --seeds $seed --configs screen/dual_walker_synckl
+  for beta in 1 5; do
+    python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=$beta \
+      --tag 1M_beta$beta --seeds $seed --configs dual_walker
+  done
+done
+#    Table: python benchmarks/dual_beta.py --out benchmarks/results/dual_beta.md
