@@ -9,6 +9,7 @@ from torchrl.objectives import ValueEstimators
 from torchrl.objectives.value.functional import generalized_advantage_estimate
 
 from curiosity_rl.objectives import DualTRPOLoss
+from curiosity_rl.objectives.dual_trpo_loss import BEHAVIOR_KL_COEF_RANGE
 from curiosity_rl.objectives.off_policy_advantage import truncated_trace_gae
 from test_dual_trpo_loss import collect, make_dual, perturb
 
@@ -64,6 +65,72 @@ def test_zero_coefficient_is_the_report_step_exactly():
         loss.trust_region_step(td)
         steps.append(torch.cat([p.detach().reshape(-1) for p in loss.behavior_actor.parameters()]))
     assert torch.equal(steps[0], steps[1])
+
+
+# ------------------------------------------------- adaptive divergence penalty (PPO's rule)
+def _divergence_of(loss):
+    td = collect(loss.behavior_actor)
+    with torch.no_grad():
+        return td, float(loss.behavior_divergence(td))
+
+
+def test_adaptive_kl_coef_doubles_above_halves_below_and_holds_inside_the_band():
+    for target_over_kl, expected in ((0.5, 2.0), (2.0, 0.5), (1.0, 1.0), (1.4, 1.0), (0.7, 1.0)):
+        probe = make_dual(behavior_kl_coef=1.0, sync_every=None)
+        perturb(probe.target_actor, seed=3)
+        td, kl = _divergence_of(probe)
+        assert kl > 0
+        loss = make_dual(behavior_kl_coef=1.0, sync_every=None, behavior_kl_target=target_over_kl * kl)
+        perturb(loss.target_actor, seed=3)
+        out = loss.synchronize(td)
+        assert loss.behavior_kl_coef == pytest.approx(expected) and float(out["behavior_kl_coef"]) == pytest.approx(expected)
+
+
+def test_adaptive_kl_coef_is_measured_before_the_sync_and_kept_in_range():
+    loss = make_dual(behavior_kl_coef=1.0, sync_every=1, behavior_kl_target=1e-9)  # every iteration syncs
+    perturb(loss.target_actor, seed=3)
+    td = collect(loss.behavior_actor)
+    assert loss.synchronize(td)["synced"] and loss.behavior_kl_coef == 2.0  # μ != π when it was measured
+    low, high = BEHAVIOR_KL_COEF_RANGE
+    for _ in range(40):  # μ == π now: the divergence is 0, below any target, and λ falls to its floor
+        loss.synchronize(td)
+    assert loss.behavior_kl_coef == pytest.approx(low)
+    loss.behavior_kl_coef_adapted.fill_(high)
+    perturb(loss.target_actor, seed=3)
+    loss.synchronize(td)
+    assert loss.behavior_kl_coef == pytest.approx(high)
+
+
+def test_the_next_step_uses_the_adapted_coefficient_and_a_fixed_one_never_moves():
+    steps = []
+    for kwargs in ({"behavior_kl_coef": 1.0, "behavior_kl_target": 1e-9}, {"behavior_kl_coef": 2.0}):
+        loss = make_dual(sync_every=None, **kwargs)  # seeds torch: both collect the same batch
+        perturb(loss.target_actor, seed=3)
+        td = collect(loss.behavior_actor)
+        out = loss.synchronize(td)  # adaptive: KL above 1.5 x 1e-9, so λ 1 -> 2
+        td["advantage"] = torch.randn(td.shape + (1,), generator=torch.Generator().manual_seed(0),
+                                      dtype=torch.float64)
+        td["target_advantage"] = td["advantage"].clone()
+        loss.trust_region_step(td)
+        steps.append(torch.cat([p.detach().reshape(-1) for p in loss.behavior_actor.parameters()]))
+        assert float(out["behavior_kl_coef"]) == 2.0 and loss.behavior_kl_coef == 2.0  # fixed: reported, untouched
+    torch.testing.assert_close(steps[0], steps[1], rtol=0, atol=1e-12)
+
+
+def test_the_adapted_coefficient_survives_a_checkpoint_and_a_fixed_one_adds_no_state():
+    loss = make_dual(behavior_kl_coef=1.0, behavior_kl_target=0.01)
+    loss.behavior_kl_coef_adapted.fill_(0.125)
+    resumed = make_dual(behavior_kl_coef=1.0, behavior_kl_target=0.01)
+    resumed.load_state_dict(loss.state_dict())
+    assert resumed.behavior_kl_coef == 0.125
+    assert not any("behavior_kl_coef" in key for key in make_dual(behavior_kl_coef=1.0).state_dict())
+
+
+def test_a_target_without_a_starting_coefficient_is_an_error():
+    with pytest.raises(ValueError, match="behavior_kl_target"):
+        make_dual(behavior_kl_target=0.01)
+    with pytest.raises(ValueError, match="behavior_kl_target"):
+        make_dual(behavior_kl_coef=1.0, behavior_kl_target=0.0)
 
 
 # ---------------------------------------------------------------- truncated-trace GAE

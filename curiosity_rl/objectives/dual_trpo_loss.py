@@ -31,7 +31,11 @@ from torchrl.objectives.utils import ValueEstimators
 from curiosity_rl.objectives.dual_value_estimator import DualValueEstimator
 from curiosity_rl.objectives.trpo_loss import TRPOLoss
 
-__all__ = ["DualTRPOLoss"]
+__all__ = ["BEHAVIOR_KL_COEF_RANGE", "DualTRPOLoss"]
+
+# Bounds of the adapted λ under ``behavior_kl_target``: halving on every iteration where μ == π (e.g.
+# β = 0) would otherwise reach 0, from which doubling never returns.
+BEHAVIOR_KL_COEF_RANGE = (1e-4, 1e4)
 
 
 class DualTRPOLoss(LossModule):
@@ -74,6 +78,14 @@ class DualTRPOLoss(LossModule):
             L_μ(θ) - λ·mean KL(μ_θ ‖ π_θ̃) inside μ's trust region, π held fixed (DeRL:
             Schäfer et al. 2022, sec. 4, bound the explorer's divergence from the
             exploiter). ``0`` (default, the report) is no penalty.
+        behavior_kl_target: if set, λ adapts so that KL(μ ‖ π) stays near this value: at the
+            end of every iteration (after both steps, before any sync) λ is doubled when the
+            batch's mean KL(μ ‖ π) exceeds 1.5·target and halved when it is below target/1.5
+            (the adaptive KL penalty of PPO, Schulman et al. 2017, sec. 4; the constants are
+            theirs), kept within :data:`BEHAVIOR_KL_COEF_RANGE`. ``behavior_kl_coef`` is then the
+            starting λ and must be > 0. A fixed λ is not the same bound on every task (KL sums
+            over action dimensions) nor at every β (a larger bonus pulls μ harder); a target is.
+            ``None`` (default): λ fixed.
         ess_min: effective-sample-size guard. When the ESS of the target's importance
             weights on the batch is below ``ess_min`` (in (0, 1]), the target's trust
             region shrinks to δ·ESS/ess_min for that step (GePPO, Queeney et al. 2021,
@@ -183,12 +195,18 @@ class DualTRPOLoss(LossModule):
         target_entropy_coef: float = 0.0,
         sync_log_std: bool = True,
         behavior_entropy_coef: float = 0.0,
+        behavior_kl_target: float | None = None,
     ):
         if target_value_estimator not in ("gae", "vtrace", "traced_gae"):
             raise ValueError(
                 f"target_value_estimator must be 'gae', 'vtrace' or 'traced_gae', got {target_value_estimator!r}")
         if not behavior_kl_coef >= 0:
             raise ValueError(f"behavior_kl_coef must be >= 0, got {behavior_kl_coef}")
+        if behavior_kl_target is not None and not behavior_kl_target > 0:
+            raise ValueError(f"behavior_kl_target must be > 0 or None, got {behavior_kl_target}")
+        if behavior_kl_target is not None and not behavior_kl_coef > 0:
+            raise ValueError("behavior_kl_target adapts behavior_kl_coef, which must then be > 0 (its starting "
+                             f"value), got {behavior_kl_coef}")
         if not target_entropy_coef >= 0:
             raise ValueError(f"target_entropy_coef must be >= 0, got {target_entropy_coef}")
         if not behavior_entropy_coef >= 0:
@@ -232,7 +250,10 @@ class DualTRPOLoss(LossModule):
         self.sync_every = None if sync_every is None else int(sync_every)
         self.sync_kl = sync_kl
         self.sync_critic = bool(sync_critic)
-        self.behavior_kl_coef = float(behavior_kl_coef)
+        self._behavior_kl_coef = float(behavior_kl_coef)
+        self.behavior_kl_target = None if behavior_kl_target is None else float(behavior_kl_target)
+        if self.behavior_kl_target is not None:  # the adapted λ, saved with the loss (a resumed run keeps it)
+            self.register_buffer("behavior_kl_coef_adapted", torch.tensor(float(behavior_kl_coef), dtype=torch.float64))
         self.ess_min = ess_min
         self.target_entropy_coef = float(target_entropy_coef)
         self.behavior_entropy_coef = float(behavior_entropy_coef)
@@ -244,6 +265,13 @@ class DualTRPOLoss(LossModule):
             self.sync(critic=True, log_std=True)
 
     # ------------------------------------------------------------------ parts
+    @property
+    def behavior_kl_coef(self) -> float:
+        """λ of the KL(μ ‖ π) penalty in μ's next step: fixed, or as adapted under ``behavior_kl_target``."""
+        if self.behavior_kl_target is None:
+            return self._behavior_kl_coef
+        return float(self.behavior_kl_coef_adapted)
+
     @property
     def behavior_actor(self) -> ProbabilisticTensorDictSequential:
         return self.behavior_loss.actor_network
@@ -475,15 +503,35 @@ class DualTRPOLoss(LossModule):
                 b_dst.copy_(b_src)
 
     @torch.no_grad()
+    def adapt_behavior_kl_coef(self, tensordict: TensorDictBase) -> float:
+        """Under ``behavior_kl_target`` d: λ ← 2λ if the mean KL(μ ‖ π) on ``tensordict``'s states
+        exceeds 1.5·d, λ ← λ/2 if it is below d/1.5, else unchanged (PPO's adaptive KL penalty,
+        Schulman et al. 2017, sec. 4), clamped to :data:`BEHAVIOR_KL_COEF_RANGE`. Returns the
+        new λ (the fixed one, untouched, without a target)."""
+        if self.behavior_kl_target is None:
+            return self.behavior_kl_coef
+        divergence = float(self.behavior_divergence(tensordict))
+        coef = self.behavior_kl_coef
+        if divergence > 1.5 * self.behavior_kl_target:
+            coef *= 2.0
+        elif divergence < self.behavior_kl_target / 1.5:
+            coef /= 2.0
+        low, high = BEHAVIOR_KL_COEF_RANGE
+        self.behavior_kl_coef_adapted.fill_(min(max(coef, low), high))
+        return self.behavior_kl_coef
+
+    @torch.no_grad()
     def synchronize(self, tensordict: TensorDictBase | None = None) -> TensorDictBase:
-        """End an iteration: count it, and synchronise if due.
+        """End an iteration: count it, adapt λ (``behavior_kl_target``), and synchronise if due.
 
         A sync happens when the iteration count is a multiple of ``sync_every`` (if set), or when
         ``sync_kl`` is set and the mean KL(π || μ) on ``tensordict``'s states exceeds it.
         Returns ``synced`` (bool), ``kl_target_behavior`` (before any sync; NaN if no
-        batch was given) and ``iteration``.
+        batch was given), ``iteration`` and ``behavior_kl_coef`` (λ for the next step).
         """
         self.iteration += 1
+        if tensordict is not None:  # before any sync, which would make μ == π
+            self.adapt_behavior_kl_coef(tensordict)
         kl = self.kl_target_behavior(tensordict) if tensordict is not None else torch.tensor(float("nan"))
         due = self.sync_every is not None and int(self.iteration) % self.sync_every == 0
         if self.sync_kl is not None and tensordict is not None and kl.item() > self.sync_kl:
@@ -492,5 +540,6 @@ class DualTRPOLoss(LossModule):
             self.sync()
             self.num_syncs += 1
         return TensorDict(
-            synced=torch.tensor(due), kl_target_behavior=kl, iteration=self.iteration.clone(), batch_size=[]
+            synced=torch.tensor(due), kl_target_behavior=kl, iteration=self.iteration.clone(),
+            behavior_kl_coef=torch.tensor(self.behavior_kl_coef), batch_size=[]
         )

@@ -95,6 +95,8 @@ COLUMNS: dict[str, str] = {
                            "dual.sync_log_std: false)",
     "eval_return_avg": "mean deterministic extrinsic return of the policy average (eval.average_decay), on the "
                        "same starting states as eval_return (empty when off)",
+    "behavior_kl_coef": "Dual TRPO: λ of the KL(μ || π) penalty for the next step of μ (dual.behavior_kl_coef, "
+                        "adapted under dual.behavior_kl_target)",
     "nonfinite_frames": "transitions of this batch with a NaN / inf observation, reward or action, each "
                         "non-finite value counted once; they are left out of every loss "
                         "(train.nonfinite, curiosity_rl.training.nonfinite)",
@@ -132,6 +134,8 @@ def metric_columns(algorithm: str) -> list[str]:
     columns += ["eval_return_avg"]
     if algorithm == "trpo_exp":
         columns += ["bonus_beta"]  # Dual TRPO has it further up
+    if algorithm == "dual_trpo":
+        columns += ["behavior_kl_coef"]
     return columns
 
 
@@ -236,6 +240,7 @@ def build_agent(cfg, env) -> Agent:
             target_entropy_coef=dual.target_entropy_coef,
             sync_log_std=dual.sync_log_std,
             behavior_entropy_coef=dual.behavior_entropy_coef,
+            behavior_kl_target=dual.behavior_kl_target,
             **trust_region,
         )
         loss.set_keys(total_reward=rewards.critic, reward=rewards.target_critic)

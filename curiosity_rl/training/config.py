@@ -239,6 +239,10 @@ class DualConfig:
                                      choices=("gae", "vtrace", "traced_gae"))
     behavior_kl_coef: float = _f(0.0, "lambda of a KL(mu || pi) penalty in the exploration policy's step "
                                  "(DeRL); 0 = none (the report)", ge=0)
+    behavior_kl_target: float | None = _f(None, "adapt dual.behavior_kl_coef (then its starting value, > 0) so the "
+                                          "mean KL(mu || pi) stays near this: doubled above 1.5x, halved below "
+                                          "1/1.5x, every iteration (PPO's adaptive KL penalty); null = fixed",
+                                          gt=0)
     ess_min: float | None = _f(None, "effective-sample-size guard: below this ESS the target's trust region "
                                "shrinks to max_kl * ESS / ess_min; null = off", gt=0, le=1)
     target_share: float = _f(0.0, "share of the env copies that act with the target policy pi instead of the "
@@ -552,8 +556,8 @@ def _check_meta(key: str, value: Any, meta: typing.Mapping[str, Any]) -> None:
 
 # The dual.* mechanism keys as the report's Algorithm 4 was first built (``dual.variant: report``).
 REPORT_DUAL = {"sync_every": 10, "sync_kl": None, "sync_critic": True, "is_clip": None,
-               "target_value_estimator": "gae", "behavior_kl_coef": 0.0, "ess_min": None, "target_share": 0.0,
-               "adaptive_beta": False, "target_entropy_coef": 0.0, "sync_log_std": True,
+               "target_value_estimator": "gae", "behavior_kl_coef": 0.0, "behavior_kl_target": None, "ess_min": None,
+               "target_share": 0.0, "adaptive_beta": False, "target_entropy_coef": 0.0, "sync_log_std": True,
                "behavior_entropy_coef": 0.0}
 
 
@@ -620,6 +624,9 @@ def _validate(cfg: Config, overrides: list[str] | tuple[str, ...] = ()) -> Confi
     if cfg.dual.target_share > 0 and (abs(share - round(share)) > 1e-9 or not 1 <= round(share) < n):
         raise ConfigError(f"dual.target_share: {cfg.dual.target_share} x env.num_envs ({n}) = {share:g} must be a "
                           f"whole number of env copies between 1 and {n - 1}")
+    if cfg.dual.behavior_kl_target is not None and cfg.dual.behavior_kl_coef == 0:
+        raise ConfigError("dual.behavior_kl_target: adapts dual.behavior_kl_coef, which is 0 (no penalty); set "
+                          "dual.behavior_kl_coef > 0 as its starting value")
     if cfg.dual.adaptive_beta and cfg.dual.adaptive_beta_signal == "returns" and cfg.dual.target_share == 0:
         raise ConfigError("dual.adaptive_beta_signal: 'returns' compares mu's episodes with pi's and needs "
                           "dual.target_share > 0 (pi collecting on some env copies)")

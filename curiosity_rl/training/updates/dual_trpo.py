@@ -123,6 +123,7 @@ class DualTRPOAgent(Agent):
             behavior_policy_std=policy_std(loss.behavior_actor),
             target_max_kl=float(info["target_max_kl"]),
             behavior_divergence=divergence,
+            behavior_kl_coef=float(sync["behavior_kl_coef"]),
             bonus_beta=beta,
             target_share=0.0 if behavior_rows is None else float(1 - behavior_rows.float().mean()),
             bonus_gap=float("nan") if self.bonus_weight is None else self.bonus_weight.last_gap,
