@@ -31,7 +31,8 @@ def test_columns_are_documented_and_only_appended(algorithm):
     old = len(LOOP_COLUMNS) + len(OLD_TAIL[algorithm])
     assert columns[:old] == [c for c in columns if c in LOOP_COLUMNS] + OLD_TAIL[algorithm]
     assert "policy_std" in columns[old:] and ("step_norm" in columns[old:]) == (algorithm != "ppo")
-    assert columns[-1] == ("bonus_beta" if algorithm == "trpo_exp" else "eval_return_avg")
+    last = {"trpo_exp": "bonus_beta", "dual_trpo": "behavior_kl_coef"}  # each appended after eval_return_avg
+    assert columns[-1] == last.get(algorithm, "eval_return_avg")
 
 
 @pytest.mark.parametrize("algorithm, intrinsic_critic, expected", [
