@@ -62,6 +62,9 @@ SHIPPED: dict[str, tuple[tuple[str, str], tuple[str, str]]] = {
 CANDIDATES: dict[str, dict[str, tuple[str, str]]] = {
     "klpen": {"hopper": ("1M_final_klpen", "dual_hopper"), "walker": ("1M_beta0.1_klpen", "dual_walker"),
               "halfcheetah": ("1M_final_klpen", "dual_halfcheetah"), "humanoid": ("1M_final_klpen", "dual_humanoid")},
+    # session 14: the penalty with an adapted lambda (dual.behavior_kl_coef=1.0 dual.behavior_kl_target=0.004),
+    # screened first on Humanoid-v5, where klpen's fixed lambda missed the dense goal
+    "klada": {"humanoid": ("1M_screen_klada", "dual_humanoid")},
 }
 
 

@@ -128,9 +128,9 @@ def test_a_candidate_is_judged_against_the_shipped_trpo_runs_on_the_tasks_it_has
         dual_final.main(["--shipped", "--candidate", "c"])
 
 
-def test_every_candidate_names_each_task_and_its_shipped_config():
-    for name, runs in dual_final.CANDIDATES.items():
-        assert set(runs) == set(TASKS), name
+def test_every_candidate_names_tasks_of_the_benchmark_and_their_shipped_config():
+    for name, runs in dual_final.CANDIDATES.items():  # a screen may name one task first
+        assert runs and set(runs) <= set(TASKS), name
         assert all(stem == f"dual_{task}" for task, (_, stem) in runs.items()), name
 
 
