@@ -5,6 +5,8 @@
     python benchmarks/peers.py --budget 100k --sides sb3_zoo        # the zoo-tuned side (5 tasks it tunes)
     python benchmarks/peers.py --budget 1M --sides ours sb3 sb3_zoo
     python benchmarks/peers.py --budget 100k --table                # only (re)write the table
+    python benchmarks/peers.py --tag 100k_std-0.5 --table --against 100k  # an ours-only ablation
+                                                                    # against tag 100k's sb3 runs
     python benchmarks/peers.py --tag tiny --frames 4096 --tasks Hopper-v5 --seeds 0 \\
         --sb3-set n_steps=512                                       # what tests/test_peers.py runs
 
@@ -331,6 +333,24 @@ def load_results(results: Path) -> list[dict]:
     return [json.loads(p.read_text()) for p in sorted(results.glob("*_s*.json"))]
 
 
+def with_sides_from(records: list[dict], others: list[dict]) -> list[dict]:
+    """``records`` plus the runs of ``others`` whose side ``records`` lacks (an ours-only ablation
+    tag against another tag's sb3 runs). The borrowed runs must match on frames, task and seed
+    set: a table that compares unequal budgets or seeds is refused (ValueError)."""
+    have = {r["side"] for r in records}
+    borrowed = [r for r in others if r["side"] not in have]
+    for task in {r["task"] for r in records}:
+        mine = [r for r in records if r["task"] == task]
+        theirs = [r for r in borrowed if r["task"] == task]
+        if theirs and ({r["frames"] for r in theirs} != {r["frames"] for r in mine}
+                       or {r["seed"] for r in theirs} < {r["seed"] for r in mine}):
+            raise ValueError(f"{task}: the borrowed runs have frames {sorted({r['frames'] for r in theirs})}, seeds "
+                             f"{sorted({r['seed'] for r in theirs})}; ours {sorted({r['frames'] for r in mine})}, "
+                             f"seeds {sorted({r['seed'] for r in mine})}")
+    seeds = {(r["task"], r["seed"]) for r in records}
+    return records + [r for r in borrowed if (r["task"], r["seed"]) in seeds]
+
+
 def _fmt(x: float | None) -> str:
     return "—" if x is None else f"{x:.1f}"
 
@@ -405,6 +425,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--results-dir", type=Path, help="default benchmarks/results/peers/<tag>")
     p.add_argument("--runs-dir", type=Path, help="our run directories; default runs/peers/<tag>")
     p.add_argument("--table", action="store_true", help="only print and write the table")
+    p.add_argument("--against", help="also tabulate this tag's runs of the sides this tag lacks (same tasks, "
+                                     "frames and seeds), e.g. an ours-only ablation against tag 100k's sb3")
     args = p.parse_args(argv)
 
     tag = args.tag or args.budget
@@ -417,7 +439,15 @@ def main(argv: list[str] | None = None) -> int:
             p.error("--frames is needed for a custom --tag")
         run_all(tag, frames, args.seeds, args.tasks, args.sides, parse_sets(args.sb3_set), args.ours_set,
                 results, args.runs_dir, log=lambda s: print(s, flush=True))
-    text = table(load_results(results))
+    records = load_results(results)
+    if args.against:
+        try:
+            records = with_sides_from(records, load_results(RESULTS / args.against))
+        except ValueError as err:
+            p.error(f"--against {args.against}: {err}")
+    text = table(records)
+    if args.against:
+        text += f"\nSides other than this tag's from tag {args.against} (benchmarks/results/peers/{args.against}/).\n"
     print(text)
     results.mkdir(parents=True, exist_ok=True)
     (results / "table.md").write_text(text)

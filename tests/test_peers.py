@@ -75,3 +75,17 @@ def test_zoo_hyperparameters_and_table():
             for s, vals in (("ours", [-5, -6, -7]), ("sb3", [-10, -12, -14])) for k, v in enumerate(vals)]
     text = peers.table(recs)
     assert "| Reacher-v5 | -6.0 (0,1,2) | -12.0 (0,1,2) | 2.00† | yes |" in text
+
+
+def test_an_ours_only_tag_borrows_the_other_sides_runs_of_equal_budget_and_seeds():
+    ours = [{"task": "Hopper-v5", "side": "ours", "seed": k, "frames": 8, "eval_return_mean": 10.0 + k} for k in (0, 1)]
+    sb3 = [{"task": "Hopper-v5", "side": s, "seed": k, "frames": 8, "eval_return_mean": 5.0}
+           for s in ("ours", "sb3") for k in (0, 1, 2)]
+    merged = peers.with_sides_from(ours, sb3)
+    assert [r for r in merged if r["side"] == "ours"] == ours  # the tag's own side is never replaced
+    assert sorted(r["seed"] for r in merged if r["side"] == "sb3") == [0, 1]  # only the seeds we have
+    assert "| Hopper-v5 | 10.5 (0,1) | 5.0 (0,1) | 2.10 | yes |" in peers.table(merged)
+    with pytest.raises(ValueError, match="frames"):
+        peers.with_sides_from(ours, [dict(r, frames=16) for r in sb3])
+    with pytest.raises(ValueError, match="seeds"):
+        peers.with_sides_from(ours, [r for r in sb3 if r["seed"] == 0])
