@@ -68,52 +68,61 @@ def test_zero_coefficient_is_the_report_step_exactly():
 
 
 # ------------------------------------------------- adaptive divergence penalty (PPO's rule)
-def _divergence_of(loss):
-    td = collect(loss.behavior_actor)
-    with torch.no_grad():
-        return td, float(loss.behavior_divergence(td))
+def _advantages(td):
+    td["advantage"] = torch.randn(td.shape + (1,), generator=torch.Generator().manual_seed(0), dtype=torch.float64)
+    td["target_advantage"] = td["advantage"].clone()
+    return td
 
 
 def test_adaptive_kl_coef_doubles_above_halves_below_and_holds_inside_the_band():
-    for target_over_kl, expected in ((0.5, 2.0), (2.0, 0.5), (1.0, 1.0), (1.4, 1.0), (0.7, 1.0)):
-        probe = make_dual(behavior_kl_coef=1.0, sync_every=None)
-        perturb(probe.target_actor, seed=3)
-        td, kl = _divergence_of(probe)
-        assert kl > 0
-        loss = make_dual(behavior_kl_coef=1.0, sync_every=None, behavior_kl_target=target_over_kl * kl)
-        perturb(loss.target_actor, seed=3)
-        out = loss.synchronize(td)
-        assert loss.behavior_kl_coef == pytest.approx(expected) and float(out["behavior_kl_coef"]) == pytest.approx(expected)
-
-
-def test_adaptive_kl_coef_is_measured_before_the_sync_and_kept_in_range():
-    loss = make_dual(behavior_kl_coef=1.0, sync_every=1, behavior_kl_target=1e-9)  # every iteration syncs
-    perturb(loss.target_actor, seed=3)
-    td = collect(loss.behavior_actor)
-    assert loss.synchronize(td)["synced"] and loss.behavior_kl_coef == 2.0  # μ != π when it was measured
     low, high = BEHAVIOR_KL_COEF_RANGE
-    for _ in range(40):  # μ == π now: the divergence is 0, below any target, and λ falls to its floor
-        loss.synchronize(td)
+    for divergence, expected in ((1.6, 2.0), (0.6, 0.5), (1.0, 1.0), (1.4, 1.0), (0.7, 1.0)):
+        loss = make_dual(behavior_kl_coef=1.0, behavior_kl_target=1.0)
+        assert loss.adapt_behavior_kl_coef(divergence) == expected == loss.behavior_kl_coef
+    loss = make_dual(behavior_kl_coef=1.0, behavior_kl_target=1.0)
+    for _ in range(40):  # μ == π (e.g. β = 0): the divergence is 0 and λ stops at its floor, not at 0
+        loss.adapt_behavior_kl_coef(0.0)
     assert loss.behavior_kl_coef == pytest.approx(low)
     loss.behavior_kl_coef_adapted.fill_(high)
+    assert loss.adapt_behavior_kl_coef(10.0) == pytest.approx(high)
+    fixed = make_dual(behavior_kl_coef=1.0)
+    assert fixed.adapt_behavior_kl_coef(10.0) == 1.0 and "behavior_divergence_after" not in fixed.trust_region_step(
+        _advantages(collect(fixed.behavior_actor)))
+
+
+def test_the_adapted_kl_is_mu_s_step_against_pi_before_its_own_step():
+    """The step measures KL(μ_after ‖ π_before), the divergence the penalty bounded, not
+    KL(μ_after ‖ π_after), which would count π's step as μ's."""
+    import copy
+
+    from torch.distributions import kl_divergence
+
+    loss = make_dual(behavior_kl_coef=1.0, behavior_kl_target=1e-9)
     perturb(loss.target_actor, seed=3)
-    loss.synchronize(td)
-    assert loss.behavior_kl_coef == pytest.approx(high)
+    td = _advantages(collect(loss.behavior_actor))
+    before = copy.deepcopy(loss.target_loss)
+    info = loss.trust_region_step(td)
+    assert info["behavior_accepted"] and info["target_accepted"]
+    flat = td.reshape(-1)
+    with torch.no_grad():
+        mu = loss.behavior_loss.get_dist(flat)
+        against_before = kl_divergence(mu, before.get_dist(flat)).mean()
+        against_after = kl_divergence(mu, loss.target_loss.get_dist(flat)).mean()
+    torch.testing.assert_close(info["behavior_divergence_after"], against_before, rtol=1e-12, atol=0)
+    assert abs(float(against_after - against_before)) > 1e-4  # π moved: the two measures differ here
+    assert loss.behavior_kl_coef == 2.0  # far above 1.5 x 1e-9: doubled once, in the step
+    assert float(loss.synchronize(td)["behavior_kl_coef"]) == 2.0  # the sync reports it, does not move it
 
 
-def test_the_next_step_uses_the_adapted_coefficient_and_a_fixed_one_never_moves():
+def test_the_next_step_uses_the_adapted_coefficient():
     steps = []
-    for kwargs in ({"behavior_kl_coef": 1.0, "behavior_kl_target": 1e-9}, {"behavior_kl_coef": 2.0}):
+    for kwargs in ({"behavior_kl_coef": 1.0, "behavior_kl_target": 1.0}, {"behavior_kl_coef": 2.0}):
         loss = make_dual(sync_every=None, **kwargs)  # seeds torch: both collect the same batch
+        loss.adapt_behavior_kl_coef(2.0)  # adaptive: 1 -> 2; fixed: stays 2
+        assert loss.behavior_kl_coef == 2.0
         perturb(loss.target_actor, seed=3)
-        td = collect(loss.behavior_actor)
-        out = loss.synchronize(td)  # adaptive: KL above 1.5 x 1e-9, so λ 1 -> 2
-        td["advantage"] = torch.randn(td.shape + (1,), generator=torch.Generator().manual_seed(0),
-                                      dtype=torch.float64)
-        td["target_advantage"] = td["advantage"].clone()
-        loss.trust_region_step(td)
+        loss.trust_region_step(_advantages(collect(loss.behavior_actor)))
         steps.append(torch.cat([p.detach().reshape(-1) for p in loss.behavior_actor.parameters()]))
-        assert float(out["behavior_kl_coef"]) == 2.0 and loss.behavior_kl_coef == 2.0  # fixed: reported, untouched
     torch.testing.assert_close(steps[0], steps[1], rtol=0, atol=1e-12)
 
 

@@ -78,14 +78,16 @@ class DualTRPOLoss(LossModule):
             L_μ(θ) - λ·mean KL(μ_θ ‖ π_θ̃) inside μ's trust region, π held fixed (DeRL:
             Schäfer et al. 2022, sec. 4, bound the explorer's divergence from the
             exploiter). ``0`` (default, the report) is no penalty.
-        behavior_kl_target: if set, λ adapts so that KL(μ ‖ π) stays near this value: at the
-            end of every iteration (after both steps, before any sync) λ is doubled when the
-            batch's mean KL(μ ‖ π) exceeds 1.5·target and halved when it is below target/1.5
-            (the adaptive KL penalty of PPO, Schulman et al. 2017, sec. 4; the constants are
-            theirs), kept within :data:`BEHAVIOR_KL_COEF_RANGE`. ``behavior_kl_coef`` is then the
-            starting λ and must be > 0. A fixed λ is not the same bound on every task (KL sums
-            over action dimensions) nor at every β (a larger bonus pulls μ harder); a target is.
-            ``None`` (default): λ fixed.
+        behavior_kl_target: if set, λ adapts so that the divergence μ's step leaves stays near
+            this value: right after μ's step, λ is doubled when the batch's mean KL(μ ‖ π)
+            exceeds 1.5·target and halved when it is below target/1.5 (the adaptive KL penalty
+            of PPO, Schulman et al. 2017, sec. 4; the constants are theirs), kept within
+            :data:`BEHAVIOR_KL_COEF_RANGE`. The KL is measured against the π the penalty used,
+            before π's own step: measured after it, π's move (up to ``max_kl``) would count as
+            μ's, and a target below π's step size would push λ to its ceiling.
+            ``behavior_kl_coef`` is then the starting λ and must be > 0. A fixed λ is not the
+            same bound on every task (KL sums over action dimensions) nor at every β (a larger
+            bonus pulls μ harder); a target is. ``None`` (default): λ fixed.
         ess_min: effective-sample-size guard. When the ESS of the target's importance
             weights on the batch is below ``ess_min`` (in (0, 1]), the target's trust
             region shrinks to δ·ESS/ess_min for that step (GePPO, Queeney et al. 2021,
@@ -431,14 +433,20 @@ class DualTRPOLoss(LossModule):
         ``step_norm``; the importance ratios of the target before its step
         (``is_ratio_mean``, ``is_ratio_max``, and ``ess``, the effective sample size
         (Σc)²/(N·Σc²) in (0, 1]); ``kl_target_behavior`` = KL(π || μ_collect); and
-        ``target_max_kl``, the radius the target's step used.
+        ``target_max_kl``, the radius the target's step used; under ``behavior_kl_target``
+        also ``behavior_divergence_after``, the KL(μ ‖ π) μ's step left, which adapted λ.
         """
         self._require(tensordict, "trust_region_step")
         with torch.no_grad():
             weights = self.importance_weights(tensordict)
             ess = weights.sum().pow(2) / (weights.numel() * weights.pow(2).sum()).clamp_min(1e-12)
             kl_pi_mu = self.kl_target_behavior(tensordict)
+        divergence = None if self.behavior_kl_target is None else self._divergence_fn(tensordict)  # π before its step
         behavior = self.behavior_loss.trust_region_step(tensordict, penalty_fn=self._behavior_penalty(tensordict))
+        if divergence is not None:
+            with torch.no_grad():
+                divergence = divergence()  # KL(μ_after ‖ π): what the penalty bounded
+            self.adapt_behavior_kl_coef(float(divergence))
         target_max_kl = self.target_loss.max_kl
         if self.ess_min is not None and float(ess) < self.ess_min:
             target_max_kl *= float(ess) / self.ess_min
@@ -452,6 +460,8 @@ class DualTRPOLoss(LossModule):
             target_max_kl=torch.tensor(target_max_kl),
             batch_size=[],
         )
+        if divergence is not None:
+            out.set("behavior_divergence_after", divergence)
         for name in ("kl", "accepted", "line_search_steps", "surrogate_improvement", "expected_improvement",
                      "step_norm", "entropy"):
             out.set(f"behavior_{name}", behavior.get(name))
@@ -503,14 +513,13 @@ class DualTRPOLoss(LossModule):
                 b_dst.copy_(b_src)
 
     @torch.no_grad()
-    def adapt_behavior_kl_coef(self, tensordict: TensorDictBase) -> float:
-        """Under ``behavior_kl_target`` d: λ ← 2λ if the mean KL(μ ‖ π) on ``tensordict``'s states
+    def adapt_behavior_kl_coef(self, divergence: float) -> float:
+        """Under ``behavior_kl_target`` d, given the mean KL(μ ‖ π) μ's step left: λ ← 2λ if it
         exceeds 1.5·d, λ ← λ/2 if it is below d/1.5, else unchanged (PPO's adaptive KL penalty,
         Schulman et al. 2017, sec. 4), clamped to :data:`BEHAVIOR_KL_COEF_RANGE`. Returns the
-        new λ (the fixed one, untouched, without a target)."""
+        new λ (the fixed one, untouched, without a target). :meth:`trust_region_step` calls it."""
         if self.behavior_kl_target is None:
             return self.behavior_kl_coef
-        divergence = float(self.behavior_divergence(tensordict))
         coef = self.behavior_kl_coef
         if divergence > 1.5 * self.behavior_kl_target:
             coef *= 2.0
@@ -522,16 +531,14 @@ class DualTRPOLoss(LossModule):
 
     @torch.no_grad()
     def synchronize(self, tensordict: TensorDictBase | None = None) -> TensorDictBase:
-        """End an iteration: count it, adapt λ (``behavior_kl_target``), and synchronise if due.
+        """End an iteration: count it, and synchronise if due.
 
         A sync happens when the iteration count is a multiple of ``sync_every`` (if set), or when
         ``sync_kl`` is set and the mean KL(π || μ) on ``tensordict``'s states exceeds it.
         Returns ``synced`` (bool), ``kl_target_behavior`` (before any sync; NaN if no
-        batch was given), ``iteration`` and ``behavior_kl_coef`` (λ for the next step).
+        batch was given), ``iteration`` and ``behavior_kl_coef`` (λ of μ's next step).
         """
         self.iteration += 1
-        if tensordict is not None:  # before any sync, which would make μ == π
-            self.adapt_behavior_kl_coef(tensordict)
         kl = self.kl_target_behavior(tensordict) if tensordict is not None else torch.tensor(float("nan"))
         due = self.sync_every is not None and int(self.iteration) % self.sync_every == 0
         if self.sync_kl is not None and tensordict is not None and kl.item() > self.sync_kl:
