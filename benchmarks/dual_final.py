@@ -63,8 +63,11 @@ CANDIDATES: dict[str, dict[str, tuple[str, str]]] = {
     "klpen": {"hopper": ("1M_final_klpen", "dual_hopper"), "walker": ("1M_beta0.1_klpen", "dual_walker"),
               "halfcheetah": ("1M_final_klpen", "dual_halfcheetah"), "humanoid": ("1M_final_klpen", "dual_humanoid")},
     # session 14: the penalty with an adapted lambda (dual.behavior_kl_coef=1.0 dual.behavior_kl_target=0.004),
-    # screened first on Humanoid-v5, where klpen's fixed lambda missed the dense goal
-    "klada": {"humanoid": ("1M_screen_klada", "dual_humanoid")},
+    # screened first on Humanoid-v5, where klpen's fixed lambda missed the dense goal. klada0 is the first form,
+    # which measured KL(mu || pi) after pi's step too (its lambda sat at 3-1e4; replaced, kept as a record);
+    # klada measures it right after mu's step, against the pi the penalty used (the code since then).
+    "klada0": {"humanoid": ("1M_screen_klada", "dual_humanoid")},
+    "klada": {"humanoid": ("1M_screen_klada2", "dual_humanoid")},
 }
 
 

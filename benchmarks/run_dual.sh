@@ -167,6 +167,8 @@ done
 #    The KL(mu||pi) penalty with an adapted lambda (dual.behavior_kl_target, PPO's rule; session 14), screened first
 #    on Humanoid-v5, where klpen's fixed lambda missed the dense goal (0.004: the KL(pi||mu) klpen held on Hopper and
 #    Walker2d, median 0.0043-0.0052, against 0.0073 on Humanoid):
+#    (tag 1M_screen_klada, seeds 0-1, ran on the first form, which measured the KL after pi's step too: dual_final.py
+#    --candidate klada0; the form since then, right after mu's step:)
 python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 dual.behavior_kl_coef=1.0 \
-  dual.behavior_kl_target=0.004 --tag 1M_screen_klada --seeds 0 1 2 --configs dual_humanoid
+  dual.behavior_kl_target=0.004 --tag 1M_screen_klada2 --seeds 0 1 2 --configs dual_humanoid
 #    Table: python benchmarks/dual_final.py --candidate klada
