@@ -240,8 +240,8 @@ class DualConfig:
     behavior_kl_coef: float = _f(0.0, "lambda of a KL(mu || pi) penalty in the exploration policy's step "
                                  "(DeRL); 0 = none (the report)", ge=0)
     behavior_kl_target: float | None = _f(None, "adapt dual.behavior_kl_coef (then its starting value, > 0) so the "
-                                          "mean KL(mu || pi) stays near this: doubled above 1.5x, halved below "
-                                          "1/1.5x, every iteration (PPO's adaptive KL penalty); null = fixed",
+                                          "mean KL(mu || pi) each step of mu leaves stays near this: doubled above "
+                                          "1.5x, halved below 1/1.5x (PPO's adaptive KL penalty); null = fixed",
                                           gt=0)
     ess_min: float | None = _f(None, "effective-sample-size guard: below this ESS the target's trust region "
                                "shrinks to max_kl * ESS / ess_min; null = off", gt=0, le=1)
