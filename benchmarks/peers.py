@@ -343,7 +343,7 @@ def with_sides_from(records: list[dict], others: list[dict]) -> list[dict]:
         mine = [r for r in records if r["task"] == task]
         theirs = [r for r in borrowed if r["task"] == task]
         if theirs and ({r["frames"] for r in theirs} != {r["frames"] for r in mine}
-                       or {r["seed"] for r in theirs} < {r["seed"] for r in mine}):
+                       or not {r["seed"] for r in mine} <= {r["seed"] for r in theirs}):
             raise ValueError(f"{task}: the borrowed runs have frames {sorted({r['frames'] for r in theirs})}, seeds "
                              f"{sorted({r['seed'] for r in theirs})}; ours {sorted({r['frames'] for r in mine})}, "
                              f"seeds {sorted({r['seed'] for r in mine})}")

@@ -11,32 +11,23 @@ import functools
 import json
 from pathlib import Path
 
-from omegaconf import OmegaConf
-
-from curiosity_rl.training.config import Config, load_config
+from curiosity_rl.training.config import Config, config_to_dict, flatten_keys, load_config
 
 # How a run was measured and where it wrote, not what it trained: benchmarks set these themselves.
 PROTOCOL = ("seed", "output_dir", "eval", "logger", "checkpoint", "torch_threads")
 
 
-def _flat(tree: dict, prefix: str = "") -> dict:
-    out: dict = {}
-    for key, value in tree.items():
-        out.update(_flat(value, f"{prefix}{key}.") if isinstance(value, dict) else {f"{prefix}{key}": value})
-    return out
-
-
 @functools.lru_cache(maxsize=None)
-def _settings(config: str, overrides: tuple[str, ...]) -> dict:
-    tree = OmegaConf.to_container(OmegaConf.structured(load_config(config, list(overrides))))
-    return {k: v for k, v in _flat(tree).items() if k.split(".")[0] not in PROTOCOL}
+def _settings(config: str | None, overrides: tuple[str, ...] = ()) -> dict:
+    cfg = Config() if config is None else load_config(config, list(overrides))
+    return {k: v for k, v in flatten_keys(config_to_dict(cfg)).items() if k.split(".")[0] not in PROTOCOL}
 
 
 def mismatches(run: Path, config: Path, overrides: tuple[str, ...] = ()) -> list[str]:
     """The settings where run JSON ``run`` differs from ``config`` with ``overrides`` applied
     ("key: file value, run value"); empty when the run is that config."""
-    defaults = _flat(OmegaConf.to_container(OmegaConf.structured(Config())))
-    recorded = _flat(json.loads(run.read_text())["resolved_config"])
+    defaults = _settings(None)  # the schema's: what a run that predates a key behaved as
+    recorded = flatten_keys(json.loads(run.read_text())["resolved_config"])
     shipped = _settings(str(config), tuple(overrides))
     return [f"{key}: {value!r}, run {recorded.get(key, defaults[key])!r}" for key, value in shipped.items()
             if value != recorded.get(key, defaults[key])]

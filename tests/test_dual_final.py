@@ -134,7 +134,6 @@ def test_every_candidate_names_tasks_of_the_benchmark_and_their_shipped_config()
         assert all(stem == f"dual_{task}" for task, (_, stem) in runs.items()), name
 
 
-
 def test_each_shipped_run_recorded_the_config_a_user_gets_today():
     """Every run SHIPPED names (TRPO's and Dual's, every seed in benchmarks/results/) was made with the
     settings of configs/{trpo,dual}_<task>.yaml as they stand now, up to the evaluation protocol

@@ -386,14 +386,15 @@ class DualTRPOLoss(LossModule):
         ``behavior_kl_coef`` penalises."""
         return self._divergence_fn(tensordict)()
 
-    def _behavior_penalty(self, tensordict: TensorDictBase):
+    def _behavior_penalty(self, tensordict: TensorDictBase, target_dist=None):
         """λ·KL(μ_θ ‖ π_θ̃) - c_μ·mean H(μ_θ) as a function of μ's current distribution on the
-        batch's states (π's computed once, held fixed), for μ's step; ``None`` when both
-        coefficients are 0 (the report's step exactly)."""
+        batch's states (π's computed once, held fixed; ``target_dist`` if given), for μ's step;
+        ``None`` when both coefficients are 0 (the report's step exactly)."""
         if self.behavior_kl_coef == 0 and self.behavior_entropy_coef == 0:
             return None
-        target_dist = None
-        if self.behavior_kl_coef > 0:
+        if self.behavior_kl_coef == 0:
+            target_dist = None
+        elif target_dist is None:
             with torch.no_grad():
                 target_dist = self.target_loss.get_dist(tensordict.reshape(-1))
 
@@ -441,11 +442,15 @@ class DualTRPOLoss(LossModule):
             weights = self.importance_weights(tensordict)
             ess = weights.sum().pow(2) / (weights.numel() * weights.pow(2).sum()).clamp_min(1e-12)
             kl_pi_mu = self.kl_target_behavior(tensordict)
-        divergence = None if self.behavior_kl_target is None else self._divergence_fn(tensordict)  # π before its step
-        behavior = self.behavior_loss.trust_region_step(tensordict, penalty_fn=self._behavior_penalty(tensordict))
-        if divergence is not None:
+        divergence = target_dist = None
+        if self.behavior_kl_target is not None:  # π before its own step, the one the penalty holds fixed
             with torch.no_grad():
-                divergence = divergence()  # KL(μ_after ‖ π): what the penalty bounded
+                target_dist = self.target_loss.get_dist(tensordict.reshape(-1))
+        behavior = self.behavior_loss.trust_region_step(
+            tensordict, penalty_fn=self._behavior_penalty(tensordict, target_dist))
+        if target_dist is not None:
+            with torch.no_grad():  # KL(μ_after ‖ π): what the penalty bounded
+                divergence = kl_divergence(self.behavior_loss.get_dist(tensordict.reshape(-1)), target_dist).mean()
             self.adapt_behavior_kl_coef(float(divergence))
         target_max_kl = self.target_loss.max_kl
         if self.ess_min is not None and float(ess) < self.ess_min:
