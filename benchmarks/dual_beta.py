@@ -58,6 +58,9 @@ REFERENCE = ("1M_final", "trpo_walker")
 SCREENS: dict[str, dict[str, tuple[float, str, str]]] = {
     "Dual TRPO": {
         "target_share 0.25": (5.0, "1M_beta5_share025", "dual_walker"),
+        # session 15: the adaptive KL(mu || pi) penalty (dual.behavior_kl_coef 1, behavior_kl_target 0.004),
+        # which bounds mu's step from pi whatever beta is: does it hold the target at beta 5?
+        "behavior_kl_target 0.004": (5.0, "1M_beta5_klada", "dual_walker"),
     },
 }
 # Other defaults run at every beta: name -> (the algorithm it is measured against, named above it

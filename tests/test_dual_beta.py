@@ -109,7 +109,7 @@ def test_the_change_interval_resamples_each_side_and_is_a_point_without_spread()
 
 
 def test_each_grid_run_recorded_its_algorithm_s_shipped_config_at_its_beta():
-    """The rows of SOURCES (the shipped algorithms) and of ALTERNATIVES (options on top) were made with
+    """The rows of SOURCES (the shipped algorithms), of ALTERNATIVES and of SCREENS (options on top) were made with
     configs/dual_walker.yaml / trpo_nrnd_walker.yaml as they stand now, at the row's β (and, for a
     candidate, its option), up to the evaluation protocol (recorded_config.py)."""
     from recorded_config import mismatches
@@ -120,6 +120,13 @@ def test_each_grid_run_recorded_its_algorithm_s_shipped_config_at_its_beta():
                "Dual TRPO + behavior_kl_coef 1": ("dual.behavior_kl_coef=1.0",)}
     assert set(options) == set(dual_beta.ALTERNATIVES)
     grids += [(configs[shipped], options[name], grid) for name, (shipped, grid) in dual_beta.ALTERNATIVES.items()]
+    # the one-beta screens (SCREENS), each with its option on top of its algorithm's shipped config
+    screen_options = {("Dual TRPO", "target_share 0.25"): ("dual.target_share=0.25",),
+                      ("Dual TRPO", "behavior_kl_target 0.004"): ("dual.behavior_kl_coef=1.0",
+                                                                  "dual.behavior_kl_target=0.004")}
+    assert set(screen_options) == {(name, label) for name, screens in dual_beta.SCREENS.items() for label in screens}
+    grids += [(configs[name], screen_options[name, label], {beta: (tag, stem)})
+              for name, screens in dual_beta.SCREENS.items() for label, (beta, tag, stem) in screens.items()]
     for config, extra, grid in grids:
         for beta, (tag, stem) in grid.items():
             paths = sorted((dual_beta.LEARNING / tag).glob(f"{stem}_s*.json"))
