@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """Issue 16's bonus-robustness benchmark: the shipped Dual TRPO and TRPO-EXP NRND across β.
 
-    python benchmarks/dual_beta.py [--out benchmarks/results/dual_beta.md]
+    python benchmarks/dual_beta.py [--out benchmarks/results/dual_beta.md] [--plot benchmarks/results/dual_beta.png]
 
 Reads the per-run JSON of ``benchmarks/learning.py`` (``run_dual.sh`` step 4; Walker2d-v5, 1M
 frames, 10 final episodes): for each algorithm and bonus weight β ∈ {0.1, 1, 5} the runs of
@@ -26,6 +26,12 @@ The goal, checked on the seeds every β of an algorithm has finished:
   10% below, since a rise is no loss of robustness);
 * TRPO-EXP NRND "falls": its mean final return at β 5 is more than 10% below its β 0.1 mean
   (outside the band Dual TRPO must stay in).
+
+The goal is a test of means; each β's move also gets a verdict from its 95% interval
+(:func:`band_verdict`: inside the ±10% band, outside it, or undecided) and the seeds per β that
+would make such an interval ±10% wide at the grid's spread (:func:`seeds_for_band`), so that a
+mean inside or outside the band is not read as more than the seeds can tell. ``--plot`` draws
+the grid (:func:`plot`).
 """
 from __future__ import annotations
 
@@ -88,6 +94,33 @@ def change_ci(found: list[float], base: list[float], reps: int = REPS, seed: int
     f, b = np.asarray(found, dtype=float), np.asarray(base, dtype=float)
     ratios = (rng.choice(f, (reps, f.size)).mean(1) / rng.choice(b, (reps, b.size)).mean(1)) - 1
     return [float(np.percentile(ratios, 2.5)), float(np.percentile(ratios, 97.5))]
+
+
+def band_verdict(ci: list[float] | None, tolerance: float = TOLERANCE) -> str:
+    """What a change's 95% interval says of the goal's band ±``tolerance``: 'inside' (the whole
+    interval is in the band: the move is decidably small), 'outside' (the whole interval is beyond
+    one edge: decidably large), 'undecided' (it straddles an edge: the seeds cannot tell), or
+    'no interval' (too few seeds)."""
+    if ci is None:
+        return "no interval"
+    low, high = ci
+    if -tolerance <= low and high <= tolerance:
+        return "inside"
+    if low > tolerance or high < -tolerance:
+        return "outside"
+    return "undecided"
+
+
+def seeds_for_band(finals: list[list[float]], tolerance: float = TOLERANCE) -> int | None:
+    """Seeds per β for a change's 95% interval to be ±``tolerance`` wide when nothing moves: with
+    the pooled coefficient of variation c of the per-seed finals (each β's sample std over its mean,
+    averaged in quadrature), the ratio of two n-seed means has standard error ~ c·sqrt(2/n) (delta
+    method), so n = ceil((1.96·c·sqrt(2) / tolerance)²). Deciding 'inside' needs more: the interval
+    must also clear the true move. None without two seeds in every group."""
+    if not finals or any(len(f) < 2 for f in finals):
+        return None
+    cv2 = statistics.mean((statistics.stdev(f) / statistics.mean(f)) ** 2 for f in finals)
+    return int(np.ceil((1.96 * np.sqrt(2 * cv2) / tolerance) ** 2))
 
 
 def _change(found: dict, base: dict, seeds: list[int], score) -> float:
@@ -155,15 +188,23 @@ def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
                              "changes_ci95": {str(b): change_ci([final(by_beta[b][s]) for s in common],
                                                                 [final(by_beta[0.1][s]) for s in common])
                                               for b in changes} if len(common) >= CI_MIN_SEEDS else None}
+            goal = entry["goal"]
+            cis = goal["changes_ci95"] or {}
+            goal["ci_verdict"] = {str(b): band_verdict(cis.get(str(b))) for b in changes}
+            goal["seeds_for_band"] = seeds_for_band([[final(found[s]) for s in common] for found in by_beta.values()])
             worst = max(changes, key=lambda b: abs(changes[b]))
             band = ""
-            if entry["goal"]["changes_ci95"]:
-                low, high = entry["goal"]["changes_ci95"][str(worst)]
+            if cis:
+                low, high = cis[str(worst)]
                 band = f" (95% CI [{low:+.0%}, {high:+.0%}])"
+            verdicts = ", ".join(f"β {b:g} {goal['ci_verdict'][str(b)]}" for b in changes)
+            needed = "" if goal["seeds_for_band"] is None else \
+                f"; ~{goal['seeds_for_band']} seeds per β would give ±{TOLERANCE:.0%} intervals"
             sentences.append(f"{name}, seeds {','.join(map(str, common))}: mean final "
                              + ", ".join(f"β {b:g} {m:.0f}" for b, m in mean.items())
                              + f"; largest move from β 0.1 {changes[worst]:+.1%}{band}"
-                             + f" ({'within' if entry['goal']['within_10pct'] else 'outside'} 10%)")
+                             + f" ({'within' if goal['within_10pct'] else 'outside'} 10%; by the intervals: "
+                             + f"{verdicts}{needed})")
         result["algorithms"][name] = entry
     if reference is not None:
         trpo = load(LEARNING / reference[0], reference[1])
@@ -178,9 +219,55 @@ def build(sources: dict[str, dict[float, tuple[str, str]]] = SOURCES,
     return text, result
 
 
+def plot(result: dict, path: Path) -> None:
+    """Mean final return against β per algorithm of the grid (SOURCES and ALTERNATIVES; the
+    one-β screens as open markers), each seed a dot, the goal's ±10% band around the algorithm's
+    β 0.1 mean shaded, TRPO's mean (no bonus) dashed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    names = [n for n, e in result["algorithms"].items() if e["betas"]]
+    for i, name in enumerate(names):
+        entry, color = result["algorithms"][name], f"C{i}"
+        betas = sorted(entry["betas"], key=float)
+        jitter = 1 + 0.04 * (i - (len(names) - 1) / 2)  # side by side on the log axis
+        xs = [float(b) * jitter for b in betas]
+        ax.plot(xs, [statistics.mean(entry["betas"][b]["final"]) for b in betas], "-o", color=color, label=name)
+        for x, b in zip(xs, betas):
+            ax.scatter([x] * len(entry["betas"][b]["final"]), entry["betas"][b]["final"], s=9, color=color, alpha=0.4)
+        if "0.1" in entry["betas"]:
+            base = statistics.mean(entry["betas"]["0.1"]["final"])
+            ax.axhspan(base * (1 - TOLERANCE), base * (1 + TOLERANCE), color=color, alpha=0.07)
+        for k, (label, screen) in enumerate(entry.get("screens", {}).items()):
+            ax.plot([screen["beta"] * jitter * (1.06 + 0.06 * k)], [statistics.mean(screen["final"])], "Dsv^"[k % 4],
+                    mfc="none", color=color, label=f"{name} + {label} (screen)")
+    if "reference" in result:
+        ax.axhline(statistics.mean(result["reference"]["final"]), ls="--", color="gray", label="TRPO (no bonus)")
+    ax.set_xscale("log")
+    ax.set_xlabel("bonus weight β")
+    ax.set_ylabel("final deterministic return (Walker2d-v5, 1M frames)")
+    ax.set_title("Bonus robustness: mean over seeds (dots: seeds; band: ±10% of β 0.1)")
+    ax.legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def main(argv: list[str] | None = None) -> int:
-    return table_main(__doc__, build, lambda result: not any(e["betas"] for e in result["algorithms"].values()),
-                      argv)
+    def with_plot(plot_path: Path | None = None) -> tuple[str, dict]:
+        text, result = build()
+        if plot_path is not None and any(e["betas"] for e in result["algorithms"].values()):
+            plot(result, plot_path)
+        return text, result
+
+    def add_arguments(parser) -> None:
+        parser.add_argument("--plot", dest="plot_path", type=Path, help="also draw the grid as a PNG here")
+
+    return table_main(__doc__, with_plot, lambda result: not any(e["betas"] for e in result["algorithms"].values()),
+                      argv, add_arguments)
 
 
 if __name__ == "__main__":

@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import json
+import math
+import statistics
 import sys
 from pathlib import Path
 
@@ -46,7 +48,7 @@ def test_changes_are_against_beta_01_on_shared_seeds_and_the_goal_uses_common_se
     assert dual["goal"]["no_fall"] and not exp["goal"]["no_fall"]
     assert exp["goal"]["falls"] and not exp["goal"]["within_10pct"]
     assert "| Dual | 1 | 0,1,2 | 95, 95, 95 | 95 | -5.0% | [-5%, -5%] | 90 | -10.0% |" in text
-    assert "largest move from β 0.1 -80.0% (outside 10%)" in text
+    assert "largest move from β 0.1 -80.0% (outside 10%; by the intervals: β 1 no interval, β 5 no interval)" in text
 
 
 def test_a_beta_without_runs_leaves_no_goal_and_a_missing_dual_is_no_crash(tmp_path, monkeypatch):
@@ -134,3 +136,39 @@ def test_each_grid_run_recorded_its_algorithm_s_shipped_config_at_its_beta():
             for path in paths:
                 found = mismatches(path, ROOT / "configs" / f"{config}.yaml", (f"novelty.beta={beta}", *extra))
                 assert found == [], (path, found)
+
+
+def test_the_band_verdict_reads_the_whole_interval_against_the_band():
+    assert dual_beta.band_verdict([-0.05, 0.08]) == "inside"
+    assert dual_beta.band_verdict([-0.12, 0.05]) == "undecided"  # straddles -10%
+    assert dual_beta.band_verdict([0.01, 0.31]) == "undecided"  # a rise the seeds cannot place
+    assert dual_beta.band_verdict([0.11, 0.31]) == "outside" and dual_beta.band_verdict([-0.92, -0.74]) == "outside"
+    assert dual_beta.band_verdict(None) == "no interval"
+
+
+def test_seeds_for_band_follows_the_standard_error_of_a_ratio_of_means():
+    # n = ceil((1.96 * cv * sqrt(2) / 0.1)^2) with cv each group's std over its mean (all groups alike here)
+    groups = [[90.0, 110.0, 100.0 + 10 * 3 ** 0.5, 100.0 - 10 * 3 ** 0.5]] * 3
+    cv = statistics.stdev(groups[0]) / statistics.mean(groups[0])
+    assert dual_beta.seeds_for_band(groups) == math.ceil((1.96 * cv * 2 ** 0.5 / 0.1) ** 2)
+    assert dual_beta.seeds_for_band([[100.0, 100.0]] * 3) == 0  # no spread: any seed count decides
+    assert dual_beta.seeds_for_band([[100.0], [100.0, 90.0]]) is None
+    # four times the spread needs sixteen times the seeds (up to rounding)
+    wide = [[100 + 4 * (v - 100) for v in g] for g in groups]
+    assert dual_beta.seeds_for_band(wide) == math.ceil(16 * (1.96 * cv * 2 ** 0.5 / 0.1) ** 2)
+
+
+def test_the_goal_states_each_beta_s_verdict_and_the_plot_is_drawn(tmp_path, monkeypatch):
+    monkeypatch.setattr(dual_beta, "LEARNING", tmp_path)
+    for seed, (a, b1, b5) in enumerate([(100.0, 101.0, 60.0), (102.0, 99.0, 62.0), (98.0, 100.0, 58.0)]):
+        write(tmp_path / "a", "dual", seed, a, [a] * 5)
+        write(tmp_path / "b1", "dual", seed, b1, [b1] * 5)
+        write(tmp_path / "b5", "dual", seed, b5, [b5] * 5)
+    text, result = dual_beta.build({"Dual": SOURCES["Dual"]}, reference=None, screens=None, alternatives=None)
+    goal = result["algorithms"]["Dual"]["goal"]
+    assert goal["ci_verdict"] == {"1.0": "inside", "5.0": "outside"}
+    assert goal["seeds_for_band"] >= 1
+    assert "by the intervals: β 1 inside, β 5 outside" in text
+    path = tmp_path / "beta.png"
+    dual_beta.plot(result, path)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
