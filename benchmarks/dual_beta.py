@@ -64,9 +64,6 @@ REFERENCE = ("1M_final", "trpo_walker")
 SCREENS: dict[str, dict[str, tuple[float, str, str]]] = {
     "Dual TRPO": {
         "target_share 0.25": (5.0, "1M_beta5_share025", "dual_walker"),
-        # session 15: the adaptive KL(mu || pi) penalty (dual.behavior_kl_coef 1, behavior_kl_target 0.004),
-        # which bounds mu's step from pi whatever beta is: does it hold the target at beta 5?
-        "behavior_kl_target 0.004": (5.0, "1M_beta5_klada", "dual_walker"),
     },
 }
 # Other defaults run at every beta: name -> (the algorithm it is measured against, named above it
@@ -74,6 +71,10 @@ SCREENS: dict[str, dict[str, tuple[float, str, str]]] = {
 ALTERNATIVES: dict[str, tuple[str, dict[float, tuple[str, str]]]] = {
     "Dual TRPO + sync_kl 0.005": ("Dual TRPO", {b: (f"1M_beta{b:g}_synckl005", "dual_walker") for b in (0.1, 1.0, 5.0)}),
     "Dual TRPO + behavior_kl_coef 1": ("Dual TRPO", {b: (f"1M_beta{b:g}_klpen", "dual_walker") for b in (0.1, 1.0, 5.0)}),
+    # session 15: lambda adapted to hold KL(mu || pi) near 0.004 (dual.behavior_kl_coef 1, behavior_kl_target
+    # 0.004), a bound on mu's step whatever beta is; screened at beta 5 first (seeds 0-2), then the grid
+    "Dual TRPO + behavior_kl_target 0.004": ("Dual TRPO", {b: (f"1M_beta{b:g}_klada", "dual_walker")
+                                                           for b in (0.1, 1.0, 5.0)}),
 }
 
 

@@ -67,7 +67,7 @@ CANDIDATES: dict[str, dict[str, tuple[str, str]]] = {
     # which measured KL(mu || pi) after pi's step too (its lambda sat at 3-1e4; replaced, kept as a record);
     # klada measures it right after mu's step, against the pi the penalty used (the code since then).
     "klada0": {"humanoid": ("1M_screen_klada", "dual_humanoid")},
-    "klada": {"humanoid": ("1M_screen_klada2", "dual_humanoid")},
+    "klada": {"walker": ("1M_beta0.1_klada", "dual_walker"), "humanoid": ("1M_screen_klada2", "dual_humanoid")},
 }
 
 
