@@ -67,7 +67,10 @@ CANDIDATES: dict[str, dict[str, tuple[str, str]]] = {
     # which measured KL(mu || pi) after pi's step too (its lambda sat at 3-1e4; replaced, kept as a record);
     # klada measures it right after mu's step, against the pi the penalty used (the code since then).
     "klada0": {"humanoid": ("1M_screen_klada", "dual_humanoid")},
-    "klada": {"walker": ("1M_beta0.1_klada", "dual_walker"), "humanoid": ("1M_screen_klada2", "dual_humanoid")},
+    # session 15: its first dense screen (seeds 0-2) on Hopper-v5 and HalfCheetah-v5; Walker2d's are its beta grid's
+    # beta 0.1 runs
+    "klada": {"hopper": ("1M_final_klada", "dual_hopper"), "walker": ("1M_beta0.1_klada", "dual_walker"),
+              "halfcheetah": ("1M_final_klada", "dual_halfcheetah"), "humanoid": ("1M_screen_klada2", "dual_humanoid")},
 }
 
 

@@ -172,3 +172,17 @@ done
 python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 dual.behavior_kl_coef=1.0 \
   dual.behavior_kl_target=0.004 --tag 1M_screen_klada2 --seeds 0 1 2 --configs dual_humanoid
 #    Table: python benchmarks/dual_final.py --candidate klada
+# 10 (session 15). The adaptive penalty's screen went on: Humanoid-v5 seed 2 above, then Walker2d-v5 at beta 5
+#     (seeds 0-2), the rest of its beta grid (0.1 and 1; seeds 0-4 at every beta) and a first dense screen on
+#     Hopper-v5 and HalfCheetah-v5 (seeds 0-2):
+K="dual.behavior_kl_coef=1.0 dual.behavior_kl_target=0.004"
+for seed in 0 1 2 3 4; do
+  for beta in 0.1 1 5; do
+    python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=$beta $K \
+      --tag 1M_beta${beta}_klada --seeds $seed --configs dual_walker
+  done
+done
+python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 $K --tag 1M_final_klada \
+  --seeds 0 1 2 --configs dual_hopper dual_halfcheetah
+#    Tables: python benchmarks/dual_beta.py --out benchmarks/results/dual_beta.md --plot benchmarks/results/dual_beta.png
+#            python benchmarks/dual_final.py --candidate klada --out benchmarks/results/dual_final_klada.md
