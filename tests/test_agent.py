@@ -31,8 +31,10 @@ def test_columns_are_documented_and_only_appended(algorithm):
     old = len(LOOP_COLUMNS) + len(OLD_TAIL[algorithm])
     assert columns[:old] == [c for c in columns if c in LOOP_COLUMNS] + OLD_TAIL[algorithm]
     assert "policy_std" in columns[old:] and ("step_norm" in columns[old:]) == (algorithm != "ppo")
-    last = {"trpo_exp": "bonus_beta", "dual_trpo": "behavior_kl_coef"}  # each appended after eval_return_avg
-    assert columns[-1] == last.get(algorithm, "eval_return_avg")
+    # appended after eval_return_avg, in this order
+    last = {"trpo_exp": ["bonus_beta"], "dual_trpo": ["behavior_kl_coef", "behavior_divergence_after"]}
+    tail = last.get(algorithm, [])
+    assert columns[len(columns) - len(tail) - 1:] == ["eval_return_avg", *tail]
 
 
 @pytest.mark.parametrize("algorithm, intrinsic_critic, expected", [

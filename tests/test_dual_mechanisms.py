@@ -86,8 +86,9 @@ def test_adaptive_kl_coef_doubles_above_halves_below_and_holds_inside_the_band()
     loss.behavior_kl_coef_adapted.fill_(high)
     assert loss.adapt_behavior_kl_coef(10.0) == pytest.approx(high)
     fixed = make_dual(behavior_kl_coef=1.0)
-    assert fixed.adapt_behavior_kl_coef(10.0) == 1.0 and "behavior_divergence_after" not in fixed.trust_region_step(
-        _advantages(collect(fixed.behavior_actor)))
+    assert fixed.adapt_behavior_kl_coef(10.0) == 1.0
+    fixed.trust_region_step(_advantages(collect(fixed.behavior_actor)))
+    assert fixed.behavior_kl_coef == 1.0  # a fixed λ reports its step's KL but is never moved by it
 
 
 def test_the_adapted_kl_is_mu_s_step_against_pi_before_its_own_step():
@@ -112,6 +113,27 @@ def test_the_adapted_kl_is_mu_s_step_against_pi_before_its_own_step():
     assert abs(float(against_after - against_before)) > 1e-4  # π moved: the two measures differ here
     assert loss.behavior_kl_coef == 2.0  # far above 1.5 x 1e-9: doubled once, in the step
     assert float(loss.synchronize(td)["behavior_kl_coef"]) == 2.0  # the sync reports it, does not move it
+
+
+def test_a_fixed_penalty_reports_the_same_measure_and_leaves_its_coefficient():
+    """At a fixed λ the step reports KL(μ_after ‖ π_before) too (what a behavior_kl_target would
+    read), and λ stays; without a penalty there is nothing to report."""
+    import copy
+
+    from torch.distributions import kl_divergence
+
+    loss = make_dual(behavior_kl_coef=1.0)
+    perturb(loss.target_actor, seed=3)
+    td = _advantages(collect(loss.behavior_actor))
+    before = copy.deepcopy(loss.target_loss)
+    info = loss.trust_region_step(td)
+    flat = td.reshape(-1)
+    with torch.no_grad():
+        expected = kl_divergence(loss.behavior_loss.get_dist(flat), before.get_dist(flat)).mean()
+    torch.testing.assert_close(info["behavior_divergence_after"], expected, rtol=1e-12, atol=0)
+    assert float(expected) > 0 and loss.behavior_kl_coef == 1.0
+    plain = make_dual()
+    assert "behavior_divergence_after" not in plain.trust_region_step(_advantages(collect(plain.behavior_actor))).keys()
 
 
 def test_the_next_step_uses_the_adapted_coefficient():

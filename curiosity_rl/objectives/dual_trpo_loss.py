@@ -434,8 +434,10 @@ class DualTRPOLoss(LossModule):
         ``step_norm``; the importance ratios of the target before its step
         (``is_ratio_mean``, ``is_ratio_max``, and ``ess``, the effective sample size
         (Σc)²/(N·Σc²) in (0, 1]); ``kl_target_behavior`` = KL(π || μ_collect); and
-        ``target_max_kl``, the radius the target's step used; under ``behavior_kl_target``
-        also ``behavior_divergence_after``, the KL(μ ‖ π) μ's step left, which adapted λ.
+        ``target_max_kl``, the radius the target's step used; with a KL(μ ‖ π) penalty
+        (``behavior_kl_coef`` > 0) also ``behavior_divergence_after``, the KL(μ ‖ π) μ's step
+        left against the π the penalty held fixed (under ``behavior_kl_target``, what adapts λ;
+        at a fixed λ, what a target would have to be to hold the same bound).
         """
         self._require(tensordict, "trust_region_step")
         with torch.no_grad():
@@ -443,7 +445,7 @@ class DualTRPOLoss(LossModule):
             ess = weights.sum().pow(2) / (weights.numel() * weights.pow(2).sum()).clamp_min(1e-12)
             kl_pi_mu = self.kl_target_behavior(tensordict)
         divergence = target_dist = None
-        if self.behavior_kl_target is not None:  # π before its own step, the one the penalty holds fixed
+        if self.behavior_kl_coef > 0:  # π before its own step, the one the penalty holds fixed
             with torch.no_grad():
                 target_dist = self.target_loss.get_dist(tensordict.reshape(-1))
         behavior = self.behavior_loss.trust_region_step(
@@ -451,7 +453,8 @@ class DualTRPOLoss(LossModule):
         if target_dist is not None:
             with torch.no_grad():  # KL(μ_after ‖ π): what the penalty bounded
                 divergence = kl_divergence(self.behavior_loss.get_dist(tensordict.reshape(-1)), target_dist).mean()
-            self.adapt_behavior_kl_coef(float(divergence))
+            if self.behavior_kl_target is not None:
+                self.adapt_behavior_kl_coef(float(divergence))
         target_max_kl = self.target_loss.max_kl
         if self.ess_min is not None and float(ess) < self.ess_min:
             target_max_kl *= float(ess) / self.ess_min

@@ -97,6 +97,9 @@ COLUMNS: dict[str, str] = {
                        "same starting states as eval_return (empty when off)",
     "behavior_kl_coef": "Dual TRPO: λ of the KL(μ || π) penalty for the next step of μ (dual.behavior_kl_coef, "
                         "adapted under dual.behavior_kl_target)",
+    "behavior_divergence_after": "Dual TRPO: mean KL(μ || π) right after μ's step, against the π the penalty "
+                                 "held fixed (what dual.behavior_kl_target holds; empty when dual.behavior_kl_coef "
+                                 "is 0)",
     "nonfinite_frames": "transitions of this batch with a NaN / inf observation, reward or action, each "
                         "non-finite value counted once; they are left out of every loss "
                         "(train.nonfinite, curiosity_rl.training.nonfinite)",
@@ -135,7 +138,7 @@ def metric_columns(algorithm: str) -> list[str]:
     if algorithm == "trpo_exp":
         columns += ["bonus_beta"]  # Dual TRPO has it further up
     if algorithm == "dual_trpo":
-        columns += ["behavior_kl_coef"]
+        columns += ["behavior_kl_coef", "behavior_divergence_after"]
     return columns
 
 

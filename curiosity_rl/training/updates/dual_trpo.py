@@ -124,6 +124,7 @@ class DualTRPOAgent(Agent):
             target_max_kl=float(info["target_max_kl"]),
             behavior_divergence=divergence,
             behavior_kl_coef=float(sync["behavior_kl_coef"]),
+            behavior_divergence_after=float(info.get("behavior_divergence_after", float("nan"))),
             bonus_beta=beta,
             target_share=0.0 if behavior_rows is None else float(1 - behavior_rows.float().mean()),
             bonus_gap=float("nan") if self.bonus_weight is None else self.bonus_weight.last_gap,
