@@ -174,7 +174,7 @@ python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.
 #    Table: python benchmarks/dual_final.py --candidate klada
 # 10 (session 15). The adaptive penalty's screen went on: Humanoid-v5 seed 2 above, then Walker2d-v5 at beta 5
 #     (seeds 0-2), the rest of its beta grid (0.1 and 1) and a first dense screen on Hopper-v5 and HalfCheetah-v5,
-#     seeds 0-2 each. Stopped there: Hopper-v5 -39% against TRPO on seeds 0-1 rules it out as a default (seeds 3-4
+#     seeds 0-2 each. Stopped there: Hopper-v5 -39% against TRPO on seeds 0-1 (-31% on 0-2) rules it out as a default (seeds 3-4
 #     of the grid were not run). Then the shipped Dual's seed 6 at every beta (step 9's loop, seed 6).
 K="dual.behavior_kl_coef=1.0 dual.behavior_kl_target=0.004"
 for seed in 0 1 2; do

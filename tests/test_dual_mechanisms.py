@@ -91,24 +91,30 @@ def test_adaptive_kl_coef_doubles_above_halves_below_and_holds_inside_the_band()
     assert fixed.behavior_kl_coef == 1.0  # a fixed λ reports its step's KL but is never moved by it
 
 
-def test_the_adapted_kl_is_mu_s_step_against_pi_before_its_own_step():
-    """The step measures KL(μ_after ‖ π_before), the divergence the penalty bounded, not
-    KL(μ_after ‖ π_after), which would count π's step as μ's."""
+def _step_measuring_mu_against_pi(loss):
+    """One trust-region step on a batch μ collected (π perturbed away from μ first); returns the
+    batch, the step's diagnostics and, by hand, KL(μ_after ‖ π_before) and KL(μ_after ‖ π_after)."""
     import copy
 
     from torch.distributions import kl_divergence
 
-    loss = make_dual(behavior_kl_coef=1.0, behavior_kl_target=1e-9)
     perturb(loss.target_actor, seed=3)
     td = _advantages(collect(loss.behavior_actor))
     before = copy.deepcopy(loss.target_loss)
     info = loss.trust_region_step(td)
-    assert info["behavior_accepted"] and info["target_accepted"]
     flat = td.reshape(-1)
     with torch.no_grad():
         mu = loss.behavior_loss.get_dist(flat)
-        against_before = kl_divergence(mu, before.get_dist(flat)).mean()
-        against_after = kl_divergence(mu, loss.target_loss.get_dist(flat)).mean()
+        return (td, info, kl_divergence(mu, before.get_dist(flat)).mean(),
+                kl_divergence(mu, loss.target_loss.get_dist(flat)).mean())
+
+
+def test_the_adapted_kl_is_mu_s_step_against_pi_before_its_own_step():
+    """The step measures KL(μ_after ‖ π_before), the divergence the penalty bounded, not
+    KL(μ_after ‖ π_after), which would count π's step as μ's."""
+    loss = make_dual(behavior_kl_coef=1.0, behavior_kl_target=1e-9)
+    td, info, against_before, against_after = _step_measuring_mu_against_pi(loss)
+    assert info["behavior_accepted"] and info["target_accepted"]
     torch.testing.assert_close(info["behavior_divergence_after"], against_before, rtol=1e-12, atol=0)
     assert abs(float(against_after - against_before)) > 1e-4  # π moved: the two measures differ here
     assert loss.behavior_kl_coef == 2.0  # far above 1.5 x 1e-9: doubled once, in the step
@@ -118,18 +124,8 @@ def test_the_adapted_kl_is_mu_s_step_against_pi_before_its_own_step():
 def test_a_fixed_penalty_reports_the_same_measure_and_leaves_its_coefficient():
     """At a fixed λ the step reports KL(μ_after ‖ π_before) too (what a behavior_kl_target would
     read), and λ stays; without a penalty there is nothing to report."""
-    import copy
-
-    from torch.distributions import kl_divergence
-
     loss = make_dual(behavior_kl_coef=1.0)
-    perturb(loss.target_actor, seed=3)
-    td = _advantages(collect(loss.behavior_actor))
-    before = copy.deepcopy(loss.target_loss)
-    info = loss.trust_region_step(td)
-    flat = td.reshape(-1)
-    with torch.no_grad():
-        expected = kl_divergence(loss.behavior_loss.get_dist(flat), before.get_dist(flat)).mean()
+    _, info, expected, _ = _step_measuring_mu_against_pi(loss)
     torch.testing.assert_close(info["behavior_divergence_after"], expected, rtol=1e-12, atol=0)
     assert float(expected) > 0 and loss.behavior_kl_coef == 1.0
     plain = make_dual()
