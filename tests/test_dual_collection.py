@@ -163,6 +163,34 @@ def test_adaptive_beta_from_returns_moves_with_the_gap_between_the_policies():
         AdaptiveBonusWeight(beta=0.5, tolerance=0.0)
 
 
+def test_adaptive_beta_on_the_log_scale_moves_by_a_factor_whatever_beta_is():
+    # the same run of gaps from two starting betas 50x apart: on the log scale beta_eff / beta follows the
+    # same path, exp(-eta) with eta = clip(eta - lr * gap, 0, log(1 + alpha_max)), computed here by hand
+    gaps = [-1.0] * 30 + [0.5] * 10 + [-0.2] * 5
+    small, large = (AdaptiveBonusWeight(beta=b, lr=0.05, alpha_max=1e3, scale="log") for b in (0.1, 5.0))
+    eta = 0.0
+    for gap in gaps:
+        eta = min(max(eta - 0.05 * gap, 0.0), math.log(1e3 + 1))
+        assert small._step(gap) / 0.1 == pytest.approx(math.exp(-eta))
+        assert large._step(gap) / 5.0 == pytest.approx(math.exp(-eta))
+    assert float(small.alpha) == pytest.approx(math.expm1(eta))
+    # 78 full steps bring 5 under 0.1 (log 50 / 0.05 = 78.2); the linear scale is still above 0.3 there
+    log_w, lin_w = AdaptiveBonusWeight(beta=5.0, lr=0.05, scale="log"), AdaptiveBonusWeight(beta=5.0, lr=0.05)
+    for _ in range(79):
+        log_w._step(-1.0), lin_w._step(-1.0)
+    assert log_w.value < 0.1 < 0.3 < lin_w.value
+    # the bounds hold on the log scale too: beta_eff never above beta, never under beta / (1 + alpha_max)
+    capped = AdaptiveBonusWeight(beta=1.0, lr=1.0, alpha_max=9.0, scale="log")
+    assert [capped._step(-1.0) for _ in range(5)][-1] == pytest.approx(0.1)
+    assert [capped._step(1.0) for _ in range(5)][-1] == pytest.approx(1.0)
+    # the state is alpha either way, so a checkpoint resumes on the same beta_eff
+    clone = AdaptiveBonusWeight(beta=5.0, lr=0.05, scale="log")
+    clone.load_state_dict(log_w.state_dict())
+    assert clone.value == pytest.approx(log_w.value)
+    with pytest.raises(ValueError, match="scale"):
+        AdaptiveBonusWeight(beta=1.0, scale="exp")
+
+
 def test_adaptive_beta_from_returns_in_a_real_run(tmp_path):
     from curiosity_rl.training.config import ConfigError, load_config
     from curiosity_rl.training.loop import train
@@ -171,7 +199,8 @@ def test_adaptive_beta_from_returns_in_a_real_run(tmp_path):
     overrides = ["env.num_envs=4", "collector.frames_per_batch=256", "collector.total_frames=1024",
                  "eval.episodes=1", "eval.every_frames=1024", "eval.final_sampled=false", "logger.progress_bar=false",
                  "value.epochs=1", "dual.target_share=0.25", "dual.adaptive_beta=true", "dual.adaptive_beta_lr=0.5",
-                 "dual.adaptive_beta_signal=returns", f"output_dir={tmp_path / 'run'}"]
+                 "dual.adaptive_beta_signal=returns", "dual.adaptive_beta_scale=log", "dual.adaptive_beta_alpha_max=50",
+                 f"output_dir={tmp_path / 'run'}"]
     cfg = load_config(str(ROOT / "configs" / "dual_hopper.yaml"), overrides)
     train(cfg)
     rows = read_metrics(tmp_path / "run")
@@ -182,11 +211,12 @@ def test_adaptive_beta_from_returns_in_a_real_run(tmp_path):
     gaps = [float(r["bonus_gap"]) for r in rows]
     assert all(-1.0 <= g <= 1.0 for g in gaps) and any(g != 0 for g in gaps)
     betas = [float(r["bonus_beta"]) for r in rows]
-    # each batch is weighted with the beta the previous gap left: beta_{i+1} = beta / (1 + alpha_i)
-    alpha = 0.0
+    # each batch is weighted with the beta the previous gap left: beta_{i+1} = beta * exp(-eta_i), the step
+    # taken on eta = log(1 + alpha) (dual.adaptive_beta_scale log), bounded by log(1 + alpha_max)
+    eta = 0.0
     for beta, gap, nxt in zip(betas, gaps, betas[1:]):
-        alpha = min(max(alpha - 0.5 * gap, 0.0), 100.0)
-        assert nxt == pytest.approx(cfg.novelty.beta / (1 + alpha))
+        eta = min(max(eta - 0.5 * gap, 0.0), math.log(51.0))
+        assert nxt == pytest.approx(cfg.novelty.beta * math.exp(-eta))
     with pytest.raises(ConfigError, match="dual.adaptive_beta_signal"):
         load_config(str(ROOT / "configs" / "dual_hopper.yaml"), ["dual.adaptive_beta=true",
                                                                   "dual.adaptive_beta_signal=returns"])

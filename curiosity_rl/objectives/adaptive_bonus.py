@@ -26,8 +26,19 @@ its finished episodes, and the gap is relative and scaled by a tolerance,
 
 so a μ that trails π by ``tolerance`` (5% by default, issue 16's dense goal) moves α by the full
 ``lr`` per iteration, and one level with π or ahead lets α decay to 0.
+
+The step's scale. With ``scale="linear"`` (the first form) α itself moves by ``lr · gap``, so
+the number of iterations the constraint needs to bring β_eff from β to a level β* grows with
+β/β* (from β 5 to 0.1, α must reach 49: ~980 full steps at lr 0.05, a whole 1M-frame run).
+With ``scale="log"`` the step is taken on η = log(1 + α), so β_eff = β · exp(-η) changes by
+the same factor exp(∓lr·|gap|) per iteration whatever β is, and any starting β reaches the
+level the constraint holds in a number of iterations that grows only with log(β/β*) (~78 from
+5 to 0.1 at lr 0.05): the multiplier's update in log space, as SAC's temperature is learnt
+through log α (Haarnoja et al., "Soft Actor-Critic Algorithms and Applications", 2018, sec. 5).
 """
 from __future__ import annotations
+
+import math
 
 import torch
 from torch import nn
@@ -43,6 +54,8 @@ class AdaptiveBonusWeight(nn.Module):
         lr: step size of α per iteration (EIPO's ``alpha_lr`` is 0.01 with its gradient
             clipped to 1; one iteration here moves α by at most ``lr``).
         alpha_max: upper bound of α (β_eff >= β / (1 + alpha_max)).
+        scale: ``"linear"`` (α steps by ``lr · gap``) or ``"log"`` (log(1 + α) steps by
+            ``lr · gap``: β_eff moves by a factor per iteration, whatever β is).
 
     Examples:
         >>> import torch
@@ -52,8 +65,13 @@ class AdaptiveBonusWeight(nn.Module):
     """
 
     def __init__(self, beta: float, lr: float = 0.05, alpha_max: float = 100.0, *,
-                 return_ema: float = 0.1, tolerance: float = 0.05):
+                 return_ema: float = 0.1, tolerance: float = 0.05, scale: str = "linear"):
         super().__init__()
+        if scale not in ("linear", "log"):
+            raise ValueError(f"scale must be 'linear' or 'log', got {scale!r}")
+        if not alpha_max > 0:
+            raise ValueError(f"alpha_max must be > 0, got {alpha_max}")
+        self.scale = scale
         if not beta >= 0:
             raise ValueError(f"beta must be >= 0, got {beta}")
         if not lr > 0:
@@ -99,8 +117,12 @@ class AdaptiveBonusWeight(nn.Module):
 
     def _step(self, gap: float) -> float:
         self.last_gap = gap
-        alpha = float(self.alpha) - self.lr * gap
-        self.alpha.fill_(min(max(alpha, 0.0), self.alpha_max))
+        if self.scale == "log":  # η = log(1 + α) steps, so β_eff = β·exp(-η) moves by a factor
+            eta = math.log1p(float(self.alpha)) - self.lr * gap
+            alpha = math.expm1(min(max(eta, 0.0), math.log1p(self.alpha_max)))
+        else:
+            alpha = min(max(float(self.alpha) - self.lr * gap, 0.0), self.alpha_max)
+        self.alpha.fill_(alpha)
         return self.value
 
     @torch.no_grad()

@@ -249,7 +249,9 @@ def build_agent(cfg, env) -> Agent:
         loss.set_keys(total_reward=rewards.critic, reward=rewards.target_critic)
         loss.make_value_estimator(ValueEstimators.GAE, **gae)
         critics = [*loss.behavior_critic.parameters(), *loss.target_critic.parameters(), *intrinsic_params]
-        bonus_weight = AdaptiveBonusWeight(cfg.novelty.beta, lr=dual.adaptive_beta_lr) if dual.adaptive_beta else None
+        bonus_weight = AdaptiveBonusWeight(cfg.novelty.beta, lr=dual.adaptive_beta_lr,
+                                           alpha_max=dual.adaptive_beta_alpha_max,
+                                           scale=dual.adaptive_beta_scale) if dual.adaptive_beta else None
         return DualTRPOAgent(loss, torch.optim.Adam(critics, lr=value.lr), novelty, intrinsic, **critic_fit,
                              num_target_envs=round(dual.target_share * cfg.env.num_envs), bonus_weight=bonus_weight,
                              bonus_signal=dual.adaptive_beta_signal)

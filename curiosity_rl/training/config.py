@@ -250,7 +250,14 @@ class DualConfig:
                              "number below num_envs; 0 = none (the report)", ge=0, lt=1)
     adaptive_beta: bool = _f(False, "adapt the bonus weight as beta / (1 + alpha), alpha raised while the target's "
                              "extrinsic advantages of mu's actions are negative (EIPO-style constraint)")
-    adaptive_beta_lr: float = _f(0.05, "step of alpha per iteration with dual.adaptive_beta", gt=0)
+    adaptive_beta_lr: float = _f(0.05, "step of alpha per iteration with dual.adaptive_beta (of log(1 + alpha) "
+                                 "with dual.adaptive_beta_scale log)", gt=0)
+    adaptive_beta_scale: str = _f("linear", "with dual.adaptive_beta: 'linear' = alpha steps by lr x gap; 'log' = "
+                                  "log(1 + alpha) does, so beta_eff changes by a factor per iteration whatever "
+                                  "novelty.beta is (a large beta comes down as fast, in ratio, as a small one)",
+                                  choices=("linear", "log"))
+    adaptive_beta_alpha_max: float = _f(100.0, "upper bound of alpha with dual.adaptive_beta: beta_eff >= "
+                                        "novelty.beta / (1 + alpha_max)", gt=0)
     adaptive_beta_signal: str = _f("advantage", "what moves alpha: 'advantage' (the mean of the target's extrinsic "
                                    "advantages of mu's actions) or 'returns' (mu's extrinsic episode returns against "
                                    "pi's, EIPO's constraint; needs dual.target_share > 0)",
