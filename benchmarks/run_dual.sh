@@ -187,3 +187,24 @@ python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.
   --seeds 0 1 2 --configs dual_hopper dual_halfcheetah
 #    Tables: python benchmarks/dual_beta.py --out benchmarks/results/dual_beta.md --plot benchmarks/results/dual_beta.png
 #            python benchmarks/dual_final.py --candidate klada --out benchmarks/results/dual_final_klada.md
+# 11 (session 16). EIPO's constraint with its multiplier stepped in log space (dual.adaptive_beta_scale log:
+#     beta_eff = beta * exp(-eta), eta = log(1 + alpha) moved by lr per iteration, so a large beta comes down as
+#     fast in ratio as a small one), from the two policies' extrinsic episode returns (pi collects on 2 of the 8
+#     copies, dual.target_share 0.25): the bonus weight the constraint settles at should not depend on the beta it
+#     starts from. Screened on the robustness grid first (Walker2d-v5, beta 5 and 0.1, then 1; seeds 0-2), then the
+#     dense task where Dual variants fail first (Hopper-v5, seeds 0-2); the control without the constraint
+#     (target_share 0.25 alone) at beta 0.1 (its beta-5 runs: step 7's 1M_beta5_share025).
+E="dual.target_share=0.25 dual.adaptive_beta=true dual.adaptive_beta_signal=returns dual.adaptive_beta_scale=log \
+dual.adaptive_beta_alpha_max=1000"
+for seed in 0 1 2; do
+  for beta in 5 0.1 1; do
+    python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=$beta $E \
+      --tag 1M_beta${beta}_eipolog --seeds $seed --configs dual_walker
+  done
+done
+python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 $E --tag 1M_final_eipolog \
+  --seeds 0 1 2 --configs dual_hopper
+python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=0.1 \
+  dual.target_share=0.25 --tag 1M_beta0.1_share025 --seeds 0 1 2 --configs dual_walker
+#    Tables: python benchmarks/dual_beta.py --out benchmarks/results/dual_beta.md --plot benchmarks/results/dual_beta.png
+#            python benchmarks/dual_final.py --candidate eipolog --out benchmarks/results/dual_final_eipolog.md
