@@ -86,16 +86,19 @@ def test_pendulum_stretch_configs_are_the_cartpole_ones_with_the_task_swapped(al
     assert swapped == cartpole
 
 
-def test_only_halfcheetahs_trpo_and_dual_configs_start_from_the_smaller_std():
+def test_only_halfcheetahs_and_ants_configs_start_from_the_smaller_std():
     """The per-task setting of configs/{trpo,dual}_halfcheetah.yaml (BENCHMARKS.md section 4, session
-    11): initial std 0.61 there, base.yaml's 1 everywhere else (it costs Hopper-v5 at 100k)."""
+    11) and configs/trpo_ant.yaml (sessions 15-16): initial std 0.61 there, base.yaml's 1 everywhere
+    else (it costs Hopper-v5 at 100k)."""
     base = load_config(str(CONFIGS[0].parent / "base.yaml"), [])
     assert base.model.init_log_std == 0.0
     for path in CONFIGS:
-        expected = -0.5 if path.stem in {"trpo_halfcheetah", "dual_halfcheetah"} else 0.0
+        expected = -0.5 if path.stem in {"trpo_halfcheetah", "dual_halfcheetah", "trpo_ant"} else 0.0
         assert load_config(str(path), []).model.init_log_std == expected, path.stem
     # apart from the std, the two HalfCheetah configs are their family's file with the task swapped
     for algorithm in ("trpo", "dual"):
         cheetah = load_config(str(CONFIGS[0].parent / f"{algorithm}_halfcheetah.yaml"), ["model.init_log_std=0.0"])
         hopper = load_config(str(CONFIGS[0].parent / f"{algorithm}_hopper.yaml"), ["env.name=HalfCheetah-v5"])
         assert cheetah == hopper, algorithm
+    ant = load_config(str(CONFIGS[0].parent / "trpo_ant.yaml"), ["model.init_log_std=0.0"])
+    assert ant == load_config(str(CONFIGS[0].parent / "trpo_hopper.yaml"), ["env.name=Ant-v5"])
