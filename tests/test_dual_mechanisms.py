@@ -367,3 +367,62 @@ def test_bad_mechanism_arguments_are_refused():
         make_dual(ess_min=1.5)
     with pytest.raises(ValueError, match="target_value_estimator"):
         make_dual(target_value_estimator="retrace")
+
+
+# ------------------------------------------------- anchored exploration (behavior_anchor)
+def _two_advantages(td, seed=4):
+    g = torch.Generator().manual_seed(seed)
+    td["advantage"] = torch.randn(td.shape + (1,), generator=g, dtype=torch.float64)
+    td["target_advantage"] = torch.randn(td.shape + (1,), generator=g, dtype=torch.float64)
+    return td
+
+
+def _flat(module):
+    return torch.cat([p.detach().reshape(-1) for p in module.parameters()])
+
+
+def test_anchored_exploration_is_pi_after_its_step_shifted_by_one_behaviour_step():
+    """With behavior_anchor, μ_after is, to 1e-10, what a plain TRPO step of μ's loss gives when
+    started from π_after on the same batch (surrogate against the μ that collected it), π_after is
+    the same off-policy step as without the anchor, and μ ends within max_kl of π_after."""
+    import copy
+
+    from torch.distributions import kl_divergence
+
+    loss = make_dual(behavior_anchor=True, sync_every=None)
+    perturb(loss.target_actor, seed=3)  # π away from the μ that collects
+    td = _two_advantages(collect(loss.behavior_actor))
+    plain = make_dual(sync_every=None)
+    plain.load_state_dict(loss.state_dict())
+    plain.trust_region_step(td.clone())  # the report's order: π's step is the same either way
+    by_hand = copy.deepcopy(loss.behavior_loss)
+    info = loss.trust_region_step(td)
+    assert info["behavior_accepted"] and info["target_accepted"]
+    torch.testing.assert_close(_flat(loss.target_actor), _flat(plain.target_actor), rtol=0, atol=1e-10)
+    with torch.no_grad():
+        for p_dst, p_src in zip(by_hand.actor_network.parameters(), loss.target_actor.parameters()):
+            p_dst.copy_(p_src)
+    start = _flat(by_hand.actor_network)
+    by_hand.trust_region_step(td)
+    torch.testing.assert_close(_flat(loss.behavior_actor), _flat(by_hand.actor_network), rtol=0, atol=1e-10)
+    assert not torch.equal(_flat(loss.behavior_actor), start)  # μ did step away from π
+    flat = td.reshape(-1)
+    with torch.no_grad():
+        kl = kl_divergence(loss.target_loss.get_dist(flat), loss.behavior_loss.get_dist(flat)).mean()
+    assert 0 < float(kl) <= loss.behavior_loss.max_kl * (1 + 1e-9)
+    # the iteration ends without a sync (it re-anchored inside the step); the KL it reports is that shift
+    before = _flat(loss.behavior_actor)
+    out = loss.synchronize(td)
+    assert not bool(out["synced"]) and torch.equal(_flat(loss.behavior_actor), before)
+    torch.testing.assert_close(out["kl_target_behavior"], kl)
+
+
+def test_anchored_exploration_copies_the_actor_only_and_refuses_another_sync():
+    loss = make_dual(behavior_anchor=True, sync_every=None)
+    perturb(loss.behavior_critic, seed=7)
+    critic = _flat(loss.behavior_critic)
+    loss.trust_region_step(_two_advantages(collect(loss.behavior_actor)))
+    assert torch.equal(_flat(loss.behavior_critic), critic)  # μ's critic (a value of r + β r_int) is its own
+    for kwargs in ({"sync_every": 10}, {"sync_every": None, "sync_kl": 0.01}):
+        with pytest.raises(ValueError, match="behavior_anchor"):
+            make_dual(behavior_anchor=True, **kwargs)

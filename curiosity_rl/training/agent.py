@@ -244,6 +244,7 @@ def build_agent(cfg, env) -> Agent:
             sync_log_std=dual.sync_log_std,
             behavior_entropy_coef=dual.behavior_entropy_coef,
             behavior_kl_target=dual.behavior_kl_target,
+            behavior_anchor=dual.behavior_anchor,
             **trust_region,
         )
         loss.set_keys(total_reward=rewards.critic, reward=rewards.target_critic)
