@@ -187,24 +187,33 @@ python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.
   --seeds 0 1 2 --configs dual_hopper dual_halfcheetah
 #    Tables: python benchmarks/dual_beta.py --out benchmarks/results/dual_beta.md --plot benchmarks/results/dual_beta.png
 #            python benchmarks/dual_final.py --candidate klada --out benchmarks/results/dual_final_klada.md
-# 11 (session 16). EIPO's constraint with its multiplier stepped in log space (dual.adaptive_beta_scale log:
-#     beta_eff = beta * exp(-eta), eta = log(1 + alpha) moved by lr per iteration, so a large beta comes down as
-#     fast in ratio as a small one), from the two policies' extrinsic episode returns (pi collects on 2 of the 8
-#     copies, dual.target_share 0.25): the bonus weight the constraint settles at should not depend on the beta it
-#     starts from. Screened on the robustness grid first (Walker2d-v5, beta 5 and 0.1, then 1; seeds 0-2), then the
-#     dense task where Dual variants fail first (Hopper-v5, seeds 0-2); the control without the constraint
-#     (target_share 0.25 alone) at beta 0.1 (its beta-5 runs: step 7's 1M_beta5_share025).
+# 11 (session 16). Screens on Walker2d-v5 at beta 5, where the shipped Dual falls (and at 0.1 for the last two):
+#     (a) EIPO's constraint with its multiplier stepped in log space (dual.adaptive_beta_scale log: beta_eff =
+#     beta * exp(-eta), eta = log(1 + alpha) moved by lr per iteration, so a large beta comes down as fast in ratio as
+#     a small one), from the two policies' extrinsic episode returns (pi on 2 of the 8 copies). Seed 0 only: its
+#     metrics.csv shows mu's returns level with pi's at beta 5, so the constraint hardly binds (beta_eff 3.6-5).
 E="dual.target_share=0.25 dual.adaptive_beta=true dual.adaptive_beta_signal=returns dual.adaptive_beta_scale=log \
 dual.adaptive_beta_alpha_max=1000"
+python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=5 $E \
+  --tag 1M_beta5_eipolog --seeds 0 --configs dual_walker
+#     (b) the target's advantages and critic targets from GAE with traces cut by min(1, pi/mu) (traced_gae, the
+#     off-policy correction mechanism 2 names; never run on the shipped sync_kl Dual or at beta 5), seeds 0-2;
+#     (c) pi on 2 of the 8 copies (target_share 0.25) at beta 0.1, the other end of its beta-5 screen (step 7).
 for seed in 0 1 2; do
-  for beta in 5 0.1 1; do
-    python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=$beta $E \
-      --tag 1M_beta${beta}_eipolog --seeds $seed --configs dual_walker
+  python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=5 \
+    dual.target_value_estimator=traced_gae --tag 1M_beta5_traced --seeds $seed --configs dual_walker
+  python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=0.1 \
+    dual.target_share=0.25 --tag 1M_beta0.1_share025 --seeds $seed --configs dual_walker
+done
+#     (d) anchored exploration (dual.behavior_anchor: pi steps first, mu restarts from pi's new actor and takes
+#     one bonus step, so the collecting policy is always within max_kl of pi whatever beta is; no syncs), at beta 5
+#     and 0.1, seeds 0-2:
+A="dual.behavior_anchor=true dual.sync_every=null dual.sync_kl=null"
+for seed in 0 1 2; do
+  for beta in 5 0.1; do
+    python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=$beta $A \
+      --tag 1M_beta${beta}_anchor --seeds $seed --configs dual_walker
   done
 done
-python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 $E --tag 1M_final_eipolog \
-  --seeds 0 1 2 --configs dual_hopper
-python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=0.1 \
-  dual.target_share=0.25 --tag 1M_beta0.1_share025 --seeds 0 1 2 --configs dual_walker
-#    Tables: python benchmarks/dual_beta.py --out benchmarks/results/dual_beta.md --plot benchmarks/results/dual_beta.png
-#            python benchmarks/dual_final.py --candidate eipolog --out benchmarks/results/dual_final_eipolog.md
+#     and seeds 5-6 of klpen's grid (step 8's loop), seed 7 of the shipped Dual at beta 0.1 and 5 (step 9's loop).
+#    Table: python benchmarks/dual_beta.py --out benchmarks/results/dual_beta.md --plot benchmarks/results/dual_beta.png
