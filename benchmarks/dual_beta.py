@@ -63,7 +63,10 @@ REFERENCE = ("1M_final", "trpo_walker")
 # algorithm's *shipped* beta 0.1 runs on the seeds both have; no goal is read from them.
 SCREENS: dict[str, dict[str, tuple[float, str, str]]] = {
     "Dual TRPO": {
-        "target_share 0.25": (5.0, "1M_beta5_share025", "dual_walker"),
+        # session 16: EIPO's constraint on the two policies' episode returns, its multiplier in log space
+        "EIPO (log scale, target_share 0.25)": (5.0, "1M_beta5_eipolog", "dual_walker"),
+        # session 16: the target's advantages and critic targets from GAE with traces cut by min(1, pi/mu)
+        "target_value_estimator traced_gae": (5.0, "1M_beta5_traced", "dual_walker"),
     },
 }
 # Other defaults run at every beta: name -> (the algorithm it is measured against, named above it
@@ -75,6 +78,10 @@ ALTERNATIVES: dict[str, tuple[str, dict[float, tuple[str, str]]]] = {
     # 0.004), a bound on mu's step whatever beta is; screened at beta 5 first (seeds 0-2), then the grid
     "Dual TRPO + behavior_kl_target 0.004": ("Dual TRPO", {b: (f"1M_beta{b:g}_klada", "dual_walker")
                                                            for b in (0.1, 1.0, 5.0)}),
+    # session 12: pi acts on 2 of the 8 env copies, screened at beta 5 (then a row of SCREENS); session 16: its
+    # beta 0.1 runs (beta 1 not run)
+    "Dual TRPO + target_share 0.25": ("Dual TRPO", {0.1: ("1M_beta0.1_share025", "dual_walker"),
+                                                    5.0: ("1M_beta5_share025", "dual_walker")}),
 }
 
 

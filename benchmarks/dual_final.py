@@ -71,9 +71,6 @@ CANDIDATES: dict[str, dict[str, tuple[str, str]]] = {
     # beta 0.1 runs
     "klada": {"hopper": ("1M_final_klada", "dual_hopper"), "walker": ("1M_beta0.1_klada", "dual_walker"),
               "halfcheetah": ("1M_final_klada", "dual_halfcheetah"), "humanoid": ("1M_screen_klada2", "dual_humanoid")},
-    # session 16: EIPO's constraint from the episode returns, its multiplier stepped in log space, with pi on 2 of
-    # the 8 copies (run_dual.sh step 11); screened on Hopper-v5 first
-    "eipolog": {"hopper": ("1M_final_eipolog", "dual_hopper"), "walker": ("1M_beta0.1_eipolog", "dual_walker")},
 }
 
 

@@ -120,11 +120,15 @@ def test_each_grid_run_recorded_its_algorithm_s_shipped_config_at_its_beta():
     grids = [(configs[name], (), grid) for name, grid in dual_beta.SOURCES.items()]
     options = {"Dual TRPO + sync_kl 0.005": ("dual.sync_kl=0.005",),
                "Dual TRPO + behavior_kl_coef 1": ("dual.behavior_kl_coef=1.0",),
-               "Dual TRPO + behavior_kl_target 0.004": ("dual.behavior_kl_coef=1.0", "dual.behavior_kl_target=0.004")}
+               "Dual TRPO + behavior_kl_target 0.004": ("dual.behavior_kl_coef=1.0", "dual.behavior_kl_target=0.004"),
+               "Dual TRPO + target_share 0.25": ("dual.target_share=0.25",)}
     assert set(options) == set(dual_beta.ALTERNATIVES)
     grids += [(configs[shipped], options[name], grid) for name, (shipped, grid) in dual_beta.ALTERNATIVES.items()]
     # the one-beta screens (SCREENS), each with its option on top of its algorithm's shipped config
-    screen_options = {("Dual TRPO", "target_share 0.25"): ("dual.target_share=0.25",)}
+    screen_options = {("Dual TRPO", "EIPO (log scale, target_share 0.25)"): (
+                          "dual.target_share=0.25", "dual.adaptive_beta=true", "dual.adaptive_beta_signal=returns",
+                          "dual.adaptive_beta_scale=log", "dual.adaptive_beta_alpha_max=1000"),
+                      ("Dual TRPO", "target_value_estimator traced_gae"): ("dual.target_value_estimator=traced_gae",)}
     assert set(screen_options) == {(name, label) for name, screens in dual_beta.SCREENS.items() for label in screens}
     grids += [(configs[name], screen_options[name, label], {beta: (tag, stem)})
               for name, screens in dual_beta.SCREENS.items() for label, (beta, tag, stem) in screens.items()]
