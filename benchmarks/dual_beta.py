@@ -82,6 +82,8 @@ ALTERNATIVES: dict[str, tuple[str, dict[float, tuple[str, str]]]] = {
     # beta 0.1 runs (beta 1 not run)
     "Dual TRPO + target_share 0.25": ("Dual TRPO", {0.1: ("1M_beta0.1_share025", "dual_walker"),
                                                     5.0: ("1M_beta5_share025", "dual_walker")}),
+    # session 16: anchored exploration (mu = pi shifted by one bonus step each iteration; no syncs), beta 1 not run
+    "Dual TRPO + behavior_anchor": ("Dual TRPO", {b: (f"1M_beta{b:g}_anchor", "dual_walker") for b in (0.1, 5.0)}),
 }
 
 
