@@ -426,3 +426,27 @@ def test_anchored_exploration_copies_the_actor_only_and_refuses_another_sync():
     for kwargs in ({"sync_every": 10}, {"sync_every": None, "sync_kl": 0.01}):
         with pytest.raises(ValueError, match="behavior_anchor"):
             make_dual(behavior_anchor=True, **kwargs)
+
+
+def test_the_behaviour_s_own_radius_bounds_its_step_and_leaves_the_target_s():
+    """behavior_max_kl is μ's trust region alone: anchored, μ ends within it of π_after, and π's
+    step is the one max_kl gives (the same as with no behaviour radius)."""
+    from torch.distributions import kl_divergence
+
+    results = {}
+    for radius in (None, 0.002):
+        loss = make_dual(behavior_anchor=True, sync_every=None, behavior_max_kl=radius)
+        perturb(loss.target_actor, seed=3)
+        td = _two_advantages(collect(loss.behavior_actor))
+        info = loss.trust_region_step(td)
+        flat = td.reshape(-1)
+        with torch.no_grad():
+            kl = kl_divergence(loss.target_loss.get_dist(flat), loss.behavior_loss.get_dist(flat)).mean()
+        results[radius] = (_flat(loss.target_actor), float(kl), float(info["behavior_kl"]))
+    torch.testing.assert_close(results[None][0], results[0.002][0], rtol=0, atol=0)
+    assert 0 < results[0.002][1] <= 0.002 * (1 + 1e-9) < results[None][1] <= 0.01 * (1 + 1e-9)
+    assert results[0.002][2] <= 0.002 * (1 + 1e-9)
+    assert make_dual(behavior_max_kl=0.003).behavior_loss.max_kl == 0.003
+    assert make_dual(behavior_max_kl=0.003).target_loss.max_kl == 0.01
+    with pytest.raises(ValueError, match="behavior_max_kl"):
+        make_dual(behavior_max_kl=0.0)

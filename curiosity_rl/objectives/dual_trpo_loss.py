@@ -117,7 +117,7 @@ class DualTRPOLoss(LossModule):
             takes the target's step first, then copies π's new actor into μ (the actor only, its
             ``log_std`` as ``sync_log_std`` says) and takes μ's step from there, on the same batch:
             μ_{t+1} = π_{t+1} shifted by one trust-region step towards the combined-reward
-            advantages, KL(π_{t+1} ‖ μ_{t+1}) <= ``max_kl`` on the batch's states. The exploration
+            advantages, KL(π_{t+1} ‖ μ_{t+1}) <= ``behavior_max_kl`` (or ``max_kl``) on the batch's states. The exploration
             policy is a bounded shift of the target, as in Optimistic Actor-Critic (Ciosek et al.,
             "Better Exploration with Optimistic Actor-Critic", NeurIPS 2019, sec. 4, where the
             explorer is the target moved within a KL ball towards an optimistic value), so how far
@@ -127,6 +127,10 @@ class DualTRPOLoss(LossModule):
             around π_{t+1}, and a KL(μ ‖ π) penalty holds μ to π_{t+1}. It re-anchors every
             iteration, so it takes no scheduled or KL-triggered sync (``sync_every`` and
             ``sync_kl`` must be ``None``).
+        behavior_max_kl: the radius δ_μ of μ's own trust region, instead of ``max_kl`` (which
+            then bounds π's step alone). With ``behavior_anchor`` it is how far the collecting
+            policy sits from π (KL(π ‖ μ) <= δ_μ), whatever β is. ``None`` (default, the report):
+            both steps use ``max_kl``.
 
     Use: ``loss.value_estimator(batch)`` writes both advantages,
     :meth:`trust_region_step` takes both policy steps, ``loss(batch)["loss_critic"]``
@@ -214,6 +218,7 @@ class DualTRPOLoss(LossModule):
         behavior_entropy_coef: float = 0.0,
         behavior_kl_target: float | None = None,
         behavior_anchor: bool = False,
+        behavior_max_kl: float | None = None,
     ):
         if target_value_estimator not in ("gae", "vtrace", "traced_gae"):
             raise ValueError(
@@ -238,6 +243,8 @@ class DualTRPOLoss(LossModule):
             raise ValueError(f"sync_every must be >= 1 or None, got {sync_every}")
         if sync_kl is not None and not sync_kl > 0:
             raise ValueError(f"sync_kl must be > 0 or None, got {sync_kl}")
+        if behavior_max_kl is not None and not behavior_max_kl > 0:
+            raise ValueError(f"behavior_max_kl must be > 0 or None, got {behavior_max_kl}")
         if behavior_anchor and (sync_every is not None or sync_kl is not None):
             raise ValueError("behavior_anchor re-anchors mu on pi every iteration; it takes no other sync (set "
                              f"sync_every=None and sync_kl=None, got {sync_every} and {sync_kl})")
@@ -262,7 +269,8 @@ class DualTRPOLoss(LossModule):
             loss_critic_type=loss_critic_type,
             fvp_subsample=fvp_subsample,
         )
-        self.behavior_loss = TRPOLoss(behavior_actor, behavior_critic, **common)
+        self.behavior_loss = TRPOLoss(behavior_actor, behavior_critic,
+                                      **{**common, "max_kl": max_kl if behavior_max_kl is None else behavior_max_kl})
         self.target_loss = TRPOLoss(target_actor, target_critic, is_clip=is_clip, **common)
         self.is_clip = is_clip
         self.target_value_estimator = target_value_estimator
