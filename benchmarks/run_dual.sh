@@ -215,10 +215,12 @@ for seed in 0 1 2; do
       --tag 1M_beta${beta}_anchor --seeds $seed --configs dual_walker
   done
 done
-#     (e) a first probe of the anchor with mu's own radius 0.003 (dual.behavior_max_kl), seed 0 at beta 5 and 0.1:
-for beta in 5 0.1; do
-  python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=$beta $A \
-    dual.behavior_max_kl=0.003 --tag 1M_beta${beta}_anchor003 --seeds 0 --configs dual_walker
+#     (e) a first probe of the anchor with mu's own radius 0.003 (dual.behavior_max_kl), seeds 0-1 at beta 5 and 0.1:
+for seed in 0 1; do
+  for beta in 5 0.1; do
+    python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=$beta $A \
+      dual.behavior_max_kl=0.003 --tag 1M_beta${beta}_anchor003 --seeds $seed --configs dual_walker
+  done
 done
 #     and seeds 5-6 of klpen's grid (step 8's loop), seed 7 of the shipped Dual at beta 0.1 (step 9's loop; beta 5 not run).
 #    Table: python benchmarks/dual_beta.py --out benchmarks/results/dual_beta.md --plot benchmarks/results/dual_beta.png
