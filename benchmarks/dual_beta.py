@@ -84,7 +84,7 @@ ALTERNATIVES: dict[str, tuple[str, dict[float, tuple[str, str]]]] = {
                                                     5.0: ("1M_beta5_share025", "dual_walker")}),
     # session 16: anchored exploration (mu = pi shifted by one bonus step each iteration; no syncs), beta 1 not run
     "Dual TRPO + behavior_anchor": ("Dual TRPO", {b: (f"1M_beta{b:g}_anchor", "dual_walker") for b in (0.1, 5.0)}),
-    # session 16: the same with mu's own radius 0.003 (dual.behavior_max_kl), a one-seed probe at beta 0.1 and 5
+    # session 16: the same with mu's own radius 0.003 (dual.behavior_max_kl), a two-seed probe at beta 0.1 and 5
     "Dual TRPO + behavior_anchor, behavior_max_kl 0.003": ("Dual TRPO", {b: (f"1M_beta{b:g}_anchor003", "dual_walker")
                                                                          for b in (0.1, 5.0)}),
 }

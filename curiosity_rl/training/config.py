@@ -223,8 +223,9 @@ class DualConfig:
                              "built: sets sync_every 10, sync_kl null, sync_critic true, is_clip null, "
                              "target_value_estimator gae, behavior_kl_coef 0, ess_min null, target_share 0, "
                              "adaptive_beta false, target_entropy_coef 0, sync_log_std true, behavior_entropy_coef 0, "
-                             "behavior_anchor false, behavior_max_kl null, over whatever a config file says (a command-line override of "
-                             "one of those keys to another value is an error)", choices=("report",))
+                             "behavior_anchor false, behavior_max_kl null, over whatever a config file says (a "
+                             "command-line override of one of those keys to another value is an error)",
+                             choices=("report",))
 
     sync_every: int | None = _f(10, "copy the target policy into the exploration policy every this many "
                                 "iterations (>= 1); null = no schedule (sync only on sync_kl, or never)", ge=1)
@@ -271,8 +272,8 @@ class DualConfig:
                             "behavior_entropy_coef)")
     behavior_anchor: bool = _f(False, "anchored exploration: each iteration the target steps first, its new actor is "
                                "copied into the exploration policy, and that takes its step from there, so mu is "
-                               "always pi shifted by one trust-region step (KL <= dual.behavior_max_kl or trpo.max_kl) towards the bonus, "
-                               "whatever beta is (Optimistic Actor-Critic's bounded shift); needs dual.sync_every "
+                               "always pi shifted by one trust-region step (KL <= dual.behavior_max_kl or "
+                               "trpo.max_kl) towards the bonus, whatever beta is (Optimistic Actor-Critic's bounded shift); needs dual.sync_every "
                                "null and dual.sync_kl null; false = the report")
     behavior_max_kl: float | None = _f(None, "trust-region radius of the exploration policy's step alone (with "
                                        "dual.behavior_anchor: how far mu sits from pi); null = trpo.max_kl", gt=0)
@@ -573,8 +574,7 @@ def _check_meta(key: str, value: Any, meta: typing.Mapping[str, Any]) -> None:
 REPORT_DUAL = {"sync_every": 10, "sync_kl": None, "sync_critic": True, "is_clip": None,
                "target_value_estimator": "gae", "behavior_kl_coef": 0.0, "behavior_kl_target": None, "ess_min": None,
                "target_share": 0.0, "adaptive_beta": False, "target_entropy_coef": 0.0, "sync_log_std": True,
-               "behavior_entropy_coef": 0.0, "behavior_anchor": False,
-               "behavior_max_kl": None}
+               "behavior_entropy_coef": 0.0, "behavior_anchor": False, "behavior_max_kl": None}
 
 
 def _apply_variant(cfg: Config, overrides: list[str] | tuple[str, ...] = ()) -> Config:
