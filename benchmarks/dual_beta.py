@@ -67,8 +67,6 @@ SCREENS: dict[str, dict[str, tuple[float, str, str]]] = {
         "EIPO (log scale, target_share 0.25)": (5.0, "1M_beta5_eipolog", "dual_walker"),
         # session 16: the target's advantages and critic targets from GAE with traces cut by min(1, pi/mu)
         "target_value_estimator traced_gae": (5.0, "1M_beta5_traced", "dual_walker"),
-        # session 17: the bonus annealed linearly to 0 by 500k frames (novelty.beta_decay_frames 500000)
-        "novelty.beta_decay_frames 500k": (5.0, "1M_beta5_decay", "dual_walker"),
     },
 }
 # Other defaults run at every beta: name -> (the algorithm it is measured against, named above it
@@ -90,6 +88,10 @@ ALTERNATIVES: dict[str, tuple[str, dict[float, tuple[str, str]]]] = {
     # session 17: the grid (seeds 0-4 at beta 0.1 and 5, 0-2 at beta 1)
     "Dual TRPO + behavior_anchor, behavior_max_kl 0.003": ("Dual TRPO", {b: (f"1M_beta{b:g}_anchor003", "dual_walker")
                                                                          for b in (0.1, 1.0, 5.0)}),
+    # session 17: the bonus annealed linearly to 0 by 500k frames (novelty.beta_decay_frames 500000), screened at beta 5
+    # first, then the grid
+    "Dual TRPO + beta_decay_frames 500k": ("Dual TRPO", {b: (f"1M_beta{b:g}_decay", "dual_walker")
+                                                         for b in (0.1, 1.0, 5.0)}),
 }
 
 

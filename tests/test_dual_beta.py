@@ -124,15 +124,15 @@ def test_each_grid_run_recorded_its_algorithm_s_shipped_config_at_its_beta():
                "Dual TRPO + target_share 0.25": ("dual.target_share=0.25",),
                "Dual TRPO + behavior_anchor": ("dual.behavior_anchor=true", "dual.sync_every=null", "dual.sync_kl=null"),
                "Dual TRPO + behavior_anchor, behavior_max_kl 0.003": (
-                   "dual.behavior_anchor=true", "dual.sync_every=null", "dual.sync_kl=null", "dual.behavior_max_kl=0.003")}
+                   "dual.behavior_anchor=true", "dual.sync_every=null", "dual.sync_kl=null", "dual.behavior_max_kl=0.003"),
+               "Dual TRPO + beta_decay_frames 500k": ("novelty.beta_decay_frames=500000",)}
     assert set(options) == set(dual_beta.ALTERNATIVES)
     grids += [(configs[shipped], options[name], grid) for name, (shipped, grid) in dual_beta.ALTERNATIVES.items()]
     # the one-beta screens (SCREENS), each with its option on top of its algorithm's shipped config
     screen_options = {("Dual TRPO", "EIPO (log scale, target_share 0.25)"): (
                           "dual.target_share=0.25", "dual.adaptive_beta=true", "dual.adaptive_beta_signal=returns",
                           "dual.adaptive_beta_scale=log", "dual.adaptive_beta_alpha_max=1000"),
-                      ("Dual TRPO", "target_value_estimator traced_gae"): ("dual.target_value_estimator=traced_gae",),
-                      ("Dual TRPO", "novelty.beta_decay_frames 500k"): ("novelty.beta_decay_frames=500000",)}
+                      ("Dual TRPO", "target_value_estimator traced_gae"): ("dual.target_value_estimator=traced_gae",)}
     assert set(screen_options) == {(name, label) for name, screens in dual_beta.SCREENS.items() for label in screens}
     grids += [(configs[name], screen_options[name, label], {beta: (tag, stem)})
               for name, screens in dual_beta.SCREENS.items() for label, (beta, tag, stem) in screens.items()]

@@ -131,7 +131,10 @@ def test_a_candidate_is_judged_against_the_shipped_trpo_runs_on_the_tasks_it_has
 def test_every_candidate_names_tasks_of_the_benchmark_and_their_shipped_config():
     for name, runs in dual_final.CANDIDATES.items():  # a screen may name one task first
         assert runs and set(runs) <= set(TASKS), name
-        assert all(stem == f"dual_{task}" for task, (_, stem) in runs.items()), name
+        # a candidate's runs are its task's shipped config, or a screen config on top of it (configs/screen/)
+        assert all(stem == f"dual_{task}" or (ROOT / "configs" / "screen" / f"{stem}.yaml").is_file()
+                   for task, (_, stem) in runs.items()), name
+        assert all(stem.startswith(f"dual_{task}") for task, (_, stem) in runs.items()), name
 
 
 def test_each_shipped_run_recorded_the_config_a_user_gets_today():
