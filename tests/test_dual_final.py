@@ -137,6 +137,23 @@ def test_every_candidate_names_tasks_of_the_benchmark_and_their_shipped_config()
         assert all(stem.startswith(f"dual_{task}") for task, (_, stem) in runs.items()), name
 
 
+def test_each_screen_config_candidate_run_recorded_that_screen_config():
+    """A candidate's runs made with a configs/screen/ file (e.g. decay's Hopper runs, sessions 7 and 17) were made
+    with that file as it stands now, up to the evaluation protocol (recorded_config.py)."""
+    checked = 0
+    for runs in dual_final.CANDIDATES.values():
+        for task, (tag, stem) in runs.items():
+            screen = ROOT / "configs" / "screen" / f"{stem}.yaml"
+            if stem == f"dual_{task}" or not screen.is_file():
+                continue
+            paths = sorted((ROOT / "benchmarks" / "results" / "learning" / tag).glob(f"{stem}_s*.json"))
+            assert paths, (tag, stem)
+            for path in paths:
+                assert mismatches(path, screen) == [], path
+                checked += 1
+    assert checked >= 5  # decay's five Hopper seeds
+
+
 def test_each_shipped_run_recorded_the_config_a_user_gets_today():
     """Every run SHIPPED names (TRPO's and Dual's, every seed in benchmarks/results/) was made with the
     settings of configs/{trpo,dual}_<task>.yaml as they stand now, up to the evaluation protocol
