@@ -233,6 +233,7 @@ for run in "5 2" "0.1 2" "1 0" "1 1" "1 2" "0.1 3" "5 3" "0.1 4" "5 4"; do
 done
 #     (b) the bonus annealed linearly to 0 by 500k frames (novelty.beta_decay_frames, built in session 7 and screened
 #     then on Hopper at beta 0.1 only), at beta 5 first, then 0.1 and 1, seeds 0-2; (c) its Hopper screen's seeds 3-4.
+#     (Seeds 3-4 at beta 0.1, 5 and 1 were run too: `--seeds 3 4`.)
 for seed in 0 1 2; do
   for beta in 5 0.1 1; do
     python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=$beta \
