@@ -72,8 +72,8 @@ CANDIDATES: dict[str, dict[str, tuple[str, str]]] = {
     "klada": {"hopper": ("1M_final_klada", "dual_hopper"), "walker": ("1M_beta0.1_klada", "dual_walker"),
               "halfcheetah": ("1M_final_klada", "dual_halfcheetah"), "humanoid": ("1M_screen_klada2", "dual_humanoid")},
     # session 17: the bonus annealed linearly to 0 by 500k frames (novelty.beta_decay_frames 500000); Hopper's are
-    # session 7's screen (configs/screen/dual_hopper_decay.yaml, seeds 0-2) and its seeds 3-4, Walker2d's its beta grid's
-    # beta 0.1 runs; HalfCheetah and Humanoid not run yet
+    # session 7's screen (configs/screen/dual_hopper_decay.yaml, seeds 0-2) and its seeds 3-4, Walker2d's its beta
+    # grid's beta 0.1 runs; HalfCheetah and Humanoid not run yet
     "decay": {"hopper": ("1M_final_screen", "dual_hopper_decay"), "walker": ("1M_beta0.1_decay", "dual_walker")},
 }
 

@@ -232,9 +232,8 @@ for run in "5 2" "0.1 2" "1 0" "1 1" "1 2" "0.1 3" "5 3" "0.1 4" "5 4"; do
     dual.behavior_max_kl=0.003 --tag 1M_beta$1_anchor003 --seeds $2 --configs dual_walker
 done
 #     (b) the bonus annealed linearly to 0 by 500k frames (novelty.beta_decay_frames, built in session 7 and screened
-#     then on Hopper at beta 0.1 only), at beta 5 first, then 0.1 and 1, seeds 0-2; (c) its Hopper screen's seeds 3-4.
-#     (Seeds 3-4 at beta 0.1, 5 and 1 were run too: `--seeds 3 4`.)
-for seed in 0 1 2; do
+#     then on Hopper at beta 0.1 only), at beta 5 first, then 0.1 and 1, seeds 0-4; (c) its Hopper screen's seeds 3-4.
+for seed in 0 1 2 3 4; do
   for beta in 5 0.1 1; do
     python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=$beta \
       novelty.beta_decay_frames=500000 --tag 1M_beta${beta}_decay --seeds $seed --configs dual_walker
@@ -243,4 +242,4 @@ done
 python benchmarks/learning.py --tag 1M_final_screen --seeds 3 4 --set eval.final_episodes=10 eval.average_decay=0.9 \
   --configs screen/dual_hopper_decay
 #    Tables: python benchmarks/dual_beta.py --out benchmarks/results/dual_beta.md --plot benchmarks/results/dual_beta.png
-#            python benchmarks/dual_final.py --shipped --screen-tag 1M_final_screen --out /tmp/x.md (the decay row)
+#            python benchmarks/dual_final.py --candidate decay --out benchmarks/results/dual_final_decay.md

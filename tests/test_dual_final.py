@@ -143,9 +143,9 @@ def test_each_screen_config_candidate_run_recorded_that_screen_config():
     checked = 0
     for runs in dual_final.CANDIDATES.values():
         for task, (tag, stem) in runs.items():
-            screen = ROOT / "configs" / "screen" / f"{stem}.yaml"
-            if stem == f"dual_{task}" or not screen.is_file():
+            if stem == f"dual_{task}":  # otherwise a configs/screen/ file (the test above)
                 continue
+            screen = ROOT / "configs" / "screen" / f"{stem}.yaml"
             paths = sorted((ROOT / "benchmarks" / "results" / "learning" / tag).glob(f"{stem}_s*.json"))
             assert paths, (tag, stem)
             for path in paths:

@@ -118,8 +118,9 @@ class DualTRPOLoss(LossModule):
             ``log_std`` as ``sync_log_std`` says) and takes μ's step from there, on the same batch:
             μ_{t+1} = π_{t+1} shifted by one trust-region step towards the combined-reward
             advantages, KL(π_{t+1} ‖ μ_{t+1}) <= ``behavior_max_kl`` (or ``max_kl``) on the
-            batch's states. The exploration policy is a bounded shift of the target, as in Optimistic Actor-Critic (Ciosek et al.,
-            "Better Exploration with Optimistic Actor-Critic", NeurIPS 2019, sec. 4, where the
+            batch's states. The exploration policy is a bounded shift of the target, as in
+            Optimistic Actor-Critic (Ciosek et al., "Better Exploration with Optimistic
+            Actor-Critic", NeurIPS 2019, sec. 4, where the
             explorer is the target moved within a KL ball towards an optimistic value), so how far
             the collecting policy sits from π does not grow with β nor with time, only its
             direction does. μ's surrogate is importance-weighted against the μ that collected

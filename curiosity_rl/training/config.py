@@ -273,8 +273,8 @@ class DualConfig:
     behavior_anchor: bool = _f(False, "anchored exploration: each iteration the target steps first, its new actor is "
                                "copied into the exploration policy, and that takes its step from there, so mu is "
                                "always pi shifted by one trust-region step (KL <= dual.behavior_max_kl or "
-                               "trpo.max_kl) towards the bonus, whatever beta is (Optimistic Actor-Critic's bounded shift); needs dual.sync_every "
-                               "null and dual.sync_kl null; false = the report")
+                               "trpo.max_kl) towards the bonus, whatever beta is (Optimistic Actor-Critic's bounded "
+                               "shift); needs dual.sync_every null and dual.sync_kl null; false = the report")
     behavior_max_kl: float | None = _f(None, "trust-region radius of the exploration policy's step alone (with "
                                        "dual.behavior_anchor: how far mu sits from pi); null = trpo.max_kl", gt=0)
     behavior_entropy_coef: float = _f(0.0, "c of an entropy bonus in the exploration policy's step (maximise "
