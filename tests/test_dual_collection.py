@@ -264,6 +264,22 @@ def test_dual_variant_report_is_the_report_algorithm_over_any_file(tmp_path):
         load_config(None, ["dual.variant=paper"])
 
 
+def test_dual_variant_report_keeps_the_reports_constant_bonus_over_an_annealed_file(tmp_path):
+    """The report's beta is a constant: ``dual.variant=report`` drops a file's bonus schedule
+    (novelty.beta_decay_frames, beta_start_frames) and refuses one given on the command line."""
+    from curiosity_rl.training.config import REPORT_NOVELTY, ConfigError, load_config
+
+    path = tmp_path / "annealed.yaml"
+    path.write_text("base: " + str(Path(__file__).resolve().parents[1] / "configs" / "dual_hopper.yaml") + "\n"
+                    "novelty: {beta_decay_frames: 500000, beta_start_frames: 1000}\n")
+    assert load_config(str(path)).novelty.beta_decay_frames == 500000
+    report = load_config(str(path), ["dual.variant=report", "novelty.beta_decay_frames=null", "novelty.beta=0.5"])
+    assert {k: getattr(report.novelty, k) for k in REPORT_NOVELTY} == {"beta_decay_frames": None, "beta_start_frames": 0}
+    assert report.novelty.beta == 0.5  # the bonus's weight is the user's
+    with pytest.raises(ConfigError, match=r"^novelty.beta_decay_frames: 500000 contradicts dual.variant=report"):
+        load_config(str(path), ["dual.variant=report", "novelty.beta_decay_frames=500000"])
+
+
 def test_target_entropy_penalty_and_noise_keeping_sync_in_a_real_dm_control_run(tmp_path):
     """cartpole-swingup_sparse with a sync every iteration: under the penalty π's noise falls
     faster than without it, and with ``sync_log_std: false`` μ keeps a noise of its own, which

@@ -223,8 +223,9 @@ class DualConfig:
                              "built: sets sync_every 10, sync_kl null, sync_critic true, is_clip null, "
                              "target_value_estimator gae, behavior_kl_coef 0, ess_min null, target_share 0, "
                              "adaptive_beta false, target_entropy_coef 0, sync_log_std true, behavior_entropy_coef 0, "
-                             "behavior_anchor false, behavior_max_kl null, over whatever a config file says (a "
-                             "command-line override of one of those keys to another value is an error)",
+                             "behavior_anchor false, behavior_max_kl null, and a constant bonus (novelty.beta_decay_frames "
+                             "null, novelty.beta_start_frames 0), over whatever a config file says (a command-line "
+                             "override of one of those keys to another value is an error)",
                              choices=("report",))
 
     sync_every: int | None = _f(10, "copy the target policy into the exploration policy every this many "
@@ -575,23 +576,27 @@ REPORT_DUAL = {"sync_every": 10, "sync_kl": None, "sync_critic": True, "is_clip"
                "target_value_estimator": "gae", "behavior_kl_coef": 0.0, "behavior_kl_target": None, "ess_min": None,
                "target_share": 0.0, "adaptive_beta": False, "target_entropy_coef": 0.0, "sync_log_std": True,
                "behavior_entropy_coef": 0.0, "behavior_anchor": False, "behavior_max_kl": None}
+# ... and the novelty.* keys of its bonus: the report's beta is a constant.
+REPORT_NOVELTY = {"beta_decay_frames": None, "beta_start_frames": 0}
 
 
 def _apply_variant(cfg: Config, overrides: list[str] | tuple[str, ...] = ()) -> Config:
-    """``dual.variant: report`` sets :data:`REPORT_DUAL` over the file's keys; an explicit
-    command-line override of one of them to another value contradicts it."""
+    """``dual.variant: report`` sets :data:`REPORT_DUAL` (and :data:`REPORT_NOVELTY`) over the
+    file's keys; an explicit command-line override of one of them to another value contradicts it."""
     if cfg.dual.variant != "report":
         return cfg
+    presets = {"dual": REPORT_DUAL, "novelty": REPORT_NOVELTY}
     for text in overrides:
         key = _override_key(text)
-        name = key.partition(".")[2]
-        if key.startswith("dual.") and name in REPORT_DUAL:
-            value = getattr(_typed(_container(_apply_overrides(OmegaConf.create(), [text]))).dual, name)
-            if value != REPORT_DUAL[name]:
+        group, _, name = key.partition(".")
+        if name in presets.get(group, ()):
+            value = getattr(getattr(_typed(_container(_apply_overrides(OmegaConf.create(), [text]))), group), name)
+            if value != presets[group][name]:
                 raise ConfigError(f"{key}: {_short(value)} contradicts dual.variant=report, which sets it to "
-                                  f"{_short(REPORT_DUAL[name])}; drop one of the two")
-    for name, value in REPORT_DUAL.items():
-        setattr(cfg.dual, name, value)
+                                  f"{_short(presets[group][name])}; drop one of the two")
+    for group, preset in presets.items():
+        for name, value in preset.items():
+            setattr(getattr(cfg, group), name, value)
     return cfg
 
 
