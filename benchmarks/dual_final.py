@@ -73,8 +73,11 @@ CANDIDATES: dict[str, dict[str, tuple[str, str]]] = {
               "halfcheetah": ("1M_final_klada", "dual_halfcheetah"), "humanoid": ("1M_screen_klada2", "dual_humanoid")},
     # session 17: the bonus annealed linearly to 0 by 500k frames (novelty.beta_decay_frames 500000); Hopper's are
     # session 7's screen (configs/screen/dual_hopper_decay.yaml, seeds 0-2) and its seeds 3-4, Walker2d's its beta
-    # grid's beta 0.1 runs; HalfCheetah and Humanoid not run yet
-    "decay": {"hopper": ("1M_final_screen", "dual_hopper_decay"), "walker": ("1M_beta0.1_decay", "dual_walker")},
+    # grid's beta 0.1 runs; HalfCheetah's and Humanoid's are session 18's (tag 1M_final_decay, the shipped configs with
+    # novelty.beta_decay_frames=500000). It misses the dense goal on Humanoid (-7.1%), IQM 1.07 against the shipped
+    # Dual's 1.19: not a default
+    "decay": {"hopper": ("1M_final_screen", "dual_hopper_decay"), "walker": ("1M_beta0.1_decay", "dual_walker"),
+              "halfcheetah": ("1M_final_decay", "dual_halfcheetah"), "humanoid": ("1M_final_decay", "dual_humanoid")},
 }
 
 
