@@ -243,3 +243,16 @@ python benchmarks/learning.py --tag 1M_final_screen --seeds 3 4 --set eval.final
   --configs screen/dual_hopper_decay
 #    Tables: python benchmarks/dual_beta.py --out benchmarks/results/dual_beta.md --plot benchmarks/results/dual_beta.png
 #            python benchmarks/dual_final.py --candidate decay --out benchmarks/results/dual_final_decay.md
+# 13 (session 18). (a) decay's dense rows on HalfCheetah-v5 and Humanoid-v5, seeds 0-4 (Humanoid -7.1%: it misses the
+#     dense goal; IQM 1.07 against the shipped Dual's 1.19, so not a default);
+python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta_decay_frames=500000 \
+  --tag 1M_final_decay --seeds 0 1 2 3 4 --configs dual_humanoid dual_halfcheetah
+#     (b) the annealing stretched over the whole run (beta_decay_frames 1M), Walker2d-v5 at beta 5 and 0.1, seeds 0-2.
+for seed in 0 1 2; do
+  for beta in 5 0.1; do
+    python benchmarks/learning.py --set eval.final_episodes=10 eval.average_decay=0.9 novelty.beta=$beta \
+      novelty.beta_decay_frames=1000000 --tag 1M_beta${beta}_decay1m --seeds $seed --configs dual_walker
+  done
+done
+#    Tables: python benchmarks/dual_final.py --candidate decay --out benchmarks/results/dual_final_decay.md
+#            python benchmarks/dual_beta.py --out benchmarks/results/dual_beta.md --plot benchmarks/results/dual_beta.png

@@ -125,7 +125,8 @@ def test_each_grid_run_recorded_its_algorithm_s_shipped_config_at_its_beta():
                "Dual TRPO + behavior_anchor": ("dual.behavior_anchor=true", "dual.sync_every=null", "dual.sync_kl=null"),
                "Dual TRPO + behavior_anchor, behavior_max_kl 0.003": (
                    "dual.behavior_anchor=true", "dual.sync_every=null", "dual.sync_kl=null", "dual.behavior_max_kl=0.003"),
-               "Dual TRPO + beta_decay_frames 500k": ("novelty.beta_decay_frames=500000",)}
+               "Dual TRPO + beta_decay_frames 500k": ("novelty.beta_decay_frames=500000",),
+               "Dual TRPO + beta_decay_frames 1M": ("novelty.beta_decay_frames=1000000",)}
     assert set(options) == set(dual_beta.ALTERNATIVES)
     grids += [(configs[shipped], options[name], grid) for name, (shipped, grid) in dual_beta.ALTERNATIVES.items()]
     # the one-beta screens (SCREENS), each with its option on top of its algorithm's shipped config
