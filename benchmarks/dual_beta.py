@@ -94,7 +94,8 @@ ALTERNATIVES: dict[str, tuple[str, dict[float, tuple[str, str]]]] = {
                                                          for b in (0.1, 1.0, 5.0)}),
     # session 18: the same annealing over the whole run (beta_decay_frames 1M: beta at half its value by 500k), since
     # 500k cost beta 0.1 on three of the four dense tasks; screened at beta 0.1 and 5 first (seeds 0-2)
-    "Dual TRPO + beta_decay_frames 1M": ("Dual TRPO", {b: (f"1M_beta{b:g}_decay1m", "dual_walker") for b in (0.1, 5.0)}),
+    "Dual TRPO + beta_decay_frames 1M": ("Dual TRPO", {b: (f"1M_beta{b:g}_decay1m", "dual_walker")
+                                                       for b in (0.1, 5.0)}),
 }
 
 

@@ -274,7 +274,8 @@ def test_dual_variant_report_keeps_the_reports_constant_bonus_over_an_annealed_f
                     "novelty: {beta_decay_frames: 500000, beta_start_frames: 1000}\n")
     assert load_config(str(path)).novelty.beta_decay_frames == 500000
     report = load_config(str(path), ["dual.variant=report", "novelty.beta_decay_frames=null", "novelty.beta=0.5"])
-    assert {k: getattr(report.novelty, k) for k in REPORT_NOVELTY} == {"beta_decay_frames": None, "beta_start_frames": 0}
+    assert REPORT_NOVELTY == {"beta_decay_frames": None, "beta_start_frames": 0}
+    assert {k: getattr(report.novelty, k) for k in REPORT_NOVELTY} == REPORT_NOVELTY
     assert report.novelty.beta == 0.5  # the bonus's weight is the user's
     with pytest.raises(ConfigError, match=r"^novelty.beta_decay_frames: 500000 contradicts dual.variant=report"):
         load_config(str(path), ["dual.variant=report", "novelty.beta_decay_frames=500000"])

@@ -223,9 +223,9 @@ class DualConfig:
                              "built: sets sync_every 10, sync_kl null, sync_critic true, is_clip null, "
                              "target_value_estimator gae, behavior_kl_coef 0, ess_min null, target_share 0, "
                              "adaptive_beta false, target_entropy_coef 0, sync_log_std true, behavior_entropy_coef 0, "
-                             "behavior_anchor false, behavior_max_kl null, and a constant bonus (novelty.beta_decay_frames "
-                             "null, novelty.beta_start_frames 0), over whatever a config file says (a command-line "
-                             "override of one of those keys to another value is an error)",
+                             "behavior_anchor false, behavior_max_kl null, and a constant bonus "
+                             "(novelty.beta_decay_frames null, novelty.beta_start_frames 0), over whatever a config "
+                             "file says (a command-line override of one of those keys to another value is an error)",
                              choices=("report",))
 
     sync_every: int | None = _f(10, "copy the target policy into the exploration policy every this many "
