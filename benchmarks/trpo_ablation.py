@@ -81,6 +81,9 @@ CANDIDATES_1M: dict[str, tuple[list[str], str]] = {
     # Andrychowicz et al. 2020 ("What Matters in On-Policy RL", sec. 3.2) found a lower initial std
     # better. Screened first against HalfCheetah's flips (BENCHMARKS.md section 4, session 11).
     "std-0.5": (["model.init_log_std=-0.5"], "initial std exp(-0.5) = 0.61 instead of 1 (Tianshou's TRPO)"),
+    # Humanoid-v5's actions are bounded to +-0.4: at std 1 about 69% of the sampled actions are
+    # clipped at the start (std 0.61: 51%; std 0.37: 28%). Screened on Humanoid only (session 19).
+    "std-1": (["model.init_log_std=-1.0"], "initial std exp(-1) = 0.37, about Humanoid's action bound 0.4"),
 }
 
 
