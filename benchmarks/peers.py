@@ -12,7 +12,7 @@
 
 Sides (``--sides``):
 
-* ``ours``     ``scripts/train.py --config configs/trpo_hopper.yaml env.name=<task> seed=<s>
+* ``ours``     ``scripts/train.py --config configs/base.yaml env.name=<task> seed=<s>
                collector.total_frames=<N> ...`` in a subprocess: configs/base.yaml's generic
                defaults, only the task changed (``eval.every_frames=<N>`` so only the final
                evaluation runs; it does not change training). Its ``summary.json`` gives the
@@ -71,7 +71,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from curiosity_rl.training.atomic import atomic_write_text  # noqa: E402
 from curiosity_rl.training.evaluation import EVAL_SEED_OFFSET  # noqa: E402  (our loop's rule, for both sides)
-CONFIG = ROOT / "configs" / "trpo_hopper.yaml"
+# the generic defaults themselves, not a task file (a task file may carry its own settings, as
+# trpo_ant.yaml does); base.yaml resolves to the same config as trpo_hopper.yaml (a test)
+CONFIG = ROOT / "configs" / "base.yaml"
 RESULTS = ROOT / "benchmarks" / "results" / "peers"
 RUNS = ROOT / "runs" / "peers"
 

@@ -10,7 +10,7 @@ At 1M (``CANDIDATES_1M``) the candidates are what rl-baselines3-zoo's tuned TRPO
 of them at once (``zoo``): the 1M goal asks for the best published TRPO figure, which our
 generic defaults miss by 21-30% (BENCHMARKS.md section 4, session 7).
 
-Each candidate is configs/base.yaml's TRPO (``configs/trpo_hopper.yaml``, only ``env.name``
+Each candidate is configs/base.yaml's TRPO (the generic defaults, only ``env.name``
 changed, the protocol of ``benchmarks/peers.py``: 100,352 frames, 10 deterministic evaluation
 episodes of the final policy, nothing in between; ``BASE_OVERRIDES`` pins base.yaml as it was
 when round 1 ran) with ONE group of keys changed. Every
@@ -36,7 +36,7 @@ sys.path.insert(0, str(ROOT))
 
 from curiosity_rl.training.atomic import atomic_write_text  # noqa: E402
 
-CONFIG = ROOT / "configs" / "trpo_hopper.yaml"
+CONFIG = ROOT / "configs" / "base.yaml"  # the generic defaults, not a task file (see peers.py)
 BUDGETS = {"100k": 100352, "1M": 1_000_000}
 TASKS = {"100k": ["HalfCheetah-v5", "Walker2d-v5"], "1M": ["Hopper-v5", "HalfCheetah-v5"]}
 SEEDS = {"100k": [0, 1, 2, 3, 4], "1M": [0, 1, 2]}
