@@ -86,7 +86,7 @@ CANDIDATES_1M: dict[str, tuple[list[str], str]] = {
     "std-1": (["model.init_log_std=-1.0"], "initial std exp(-1) = 0.37, about Humanoid's action bound 0.4"),
     # sb3-contrib's TRPO averages its Gaussian KL over the action dimensions as well as the batch
     # (sb3 kl_divergence returns [batch, action_dim]; trpo.py takes .mean()), so its target_kl 0.01
-    # bounds the summed KL that ours bounds at action_dim x 0.01: 0.17 on Humanoid-v5's 17 (session 19).
+    # is our max_kl (a KL summed over them) 0.01 x action_dim: 0.17 on Humanoid-v5's 17 (session 19).
     "maxkl017": (["trpo.max_kl=0.17"], "sb3-contrib's effective trust region on Humanoid (0.01 per action dimension)"),
 }
 

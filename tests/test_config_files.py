@@ -103,19 +103,3 @@ def test_only_halfcheetahs_and_ants_configs_start_from_the_smaller_std():
     ant = load_config(str(CONFIGS[0].parent / "trpo_ant.yaml"), ["model.init_log_std=0.0"])
     assert ant == load_config(str(CONFIGS[0].parent / "trpo_hopper.yaml"), ["env.name=Ant-v5"])
 
-
-def test_the_peer_benchmarks_generic_config_is_trpo_hoppers():
-    """benchmarks/peers.py and benchmarks/trpo_ablation.py run configs/base.yaml with only the task
-    changed (issue 14's protocol). Their recorded runs were made with configs/trpo_hopper.yaml, which
-    today adds nothing to base.yaml: if Hopper ever gets its own setting, this fails, and the recorded
-    Hopper rows of those benchmarks must be read as the generic defaults', not trpo_hopper.yaml's."""
-    import importlib.util
-
-    root = CONFIGS[0].parent.parent
-    for name in ("peers", "trpo_ablation"):
-        spec = importlib.util.spec_from_file_location(name, root / "benchmarks" / f"{name}.py")
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        assert module.CONFIG == root / "configs" / "base.yaml", name
-    base, hopper = (load_config(str(root / "configs" / f), []) for f in ("base.yaml", "trpo_hopper.yaml"))
-    assert base == hopper

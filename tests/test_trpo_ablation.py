@@ -55,3 +55,14 @@ def test_the_sweep_runs_exactly_the_seeds_asked_for(seeds):
     cmd = trpo_ablation.sweep_command("critic20x128", ["Hopper-v5"], seeds, "1M", ROOT / "runs", 1)
     args, _ = build_parser().parse_known_args(cmd[2:])
     assert _parse_seeds(args.seeds, args.seed_offset) == seeds
+
+
+def test_the_peer_benchmarks_generic_config_is_trpo_hoppers():
+    """peers.py and trpo_ablation.py run configs/base.yaml with only the task changed (issue 14's
+    protocol). Their recorded runs were made with configs/trpo_hopper.yaml, which today adds nothing
+    to base.yaml: if Hopper ever gets its own setting, this fails, and the recorded Hopper rows of
+    those benchmarks must be read as the generic defaults', not trpo_hopper.yaml's."""
+    for module in (peers, trpo_ablation):
+        assert module.CONFIG == ROOT / "configs" / "base.yaml", module.__name__
+    base, hopper = (load_config(str(ROOT / "configs" / f), []) for f in ("base.yaml", "trpo_hopper.yaml"))
+    assert base == hopper
