@@ -89,6 +89,16 @@ CANDIDATES_1M: dict[str, tuple[list[str], str]] = {
     # is our max_kl (a KL summed over them) 0.01 x action_dim: 0.17 on Humanoid-v5's 17 (session 19).
     "maxkl017": (["trpo.max_kl=0.17"], "sb3-contrib's effective trust region on Humanoid (0.01 per action dimension)"),
 }
+# sb3-contrib's per-dimension trust region (0.01 x action_dim) on the other tasks (session 20):
+# Hopper 3, Walker2d 6 and HalfCheetah 6, Ant 8 action dimensions; each row is meant for its task.
+CANDIDATES_1M.update({
+    f"maxkl{round(100 * kl):03d}": ([f"trpo.max_kl={kl}"], f"trust region {kl} = 0.01 x {dims} action dimensions ({tasks})")
+    for kl, dims, tasks in [(0.03, 3, "Hopper"), (0.06, 6, "Walker2d, HalfCheetah"), (0.08, 8, "Ant")]
+})
+# The exact sb3-contrib zoo equivalent on Humanoid-v5: every zoo difference and its trust region
+# read per action dimension (sb3-contrib's zoo side gets 1103 on 5 seeds, our zoo row 450 on 3).
+CANDIDATES_1M["zoo-maxkl017"] = (CANDIDATES_1M["zoo"][0] + ["trpo.max_kl=0.17"],
+                                 "every zoo difference, trust region 0.17 (sb3-contrib's 0.01 per dimension on Humanoid)")
 
 
 def candidates(budget: str) -> dict[str, tuple[list[str], str]]:
