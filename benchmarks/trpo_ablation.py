@@ -89,16 +89,21 @@ CANDIDATES_1M: dict[str, tuple[list[str], str]] = {
     # is our max_kl (a KL summed over them) 0.01 x action_dim: 0.17 on Humanoid-v5's 17 (session 19).
     "maxkl017": (["trpo.max_kl=0.17"], "sb3-contrib's effective trust region on Humanoid (0.01 per action dimension)"),
 }
-# sb3-contrib's per-dimension trust region (0.01 x action_dim) on the other tasks (session 20):
-# Hopper 3, Walker2d 6 and HalfCheetah 6, Ant 8 action dimensions; each row is meant for its task.
+# sb3-contrib's KL is a mean over the action dimensions, and so is the Hessian its conjugate
+# gradient inverts (damping 0.1 added to it). In our units (a KL summed over the d dimensions) that
+# is max_kl 0.01 d AND cg_damping 0.1 d, exactly (the search direction is (H + 0.1 d I)^-1 g and the
+# step scales to a summed KL of 0.01 d). maxkl017 scaled only the first, so its steps were
+# larger than sb3-contrib's (session 19's probe: sb3-contrib's realized KL ~0.046 summed).
+# Each "sb3kl<d>" row is meant for the task with d action dimensions (session 20).
+_SB3KL = {d: [f"trpo.max_kl={0.01 * d:.2f}", f"trpo.cg_damping={0.1 * d:.1f}"] for d in (3, 6, 8, 17)}
 CANDIDATES_1M.update({
-    f"maxkl{round(100 * kl):03d}": ([f"trpo.max_kl={kl}"], f"trust region {kl} = 0.01 x {dims} action dimensions ({tasks})")
-    for kl, dims, tasks in [(0.03, 3, "Hopper"), (0.06, 6, "Walker2d, HalfCheetah"), (0.08, 8, "Ant")]
+    f"sb3kl{d}": (over, f"sb3-contrib's trust region on {d} action dimensions ({tasks})")
+    for (d, over), tasks in zip(_SB3KL.items(), ["Hopper", "Walker2d, HalfCheetah", "Ant", "Humanoid"], strict=True)
 })
-# The exact sb3-contrib zoo equivalent on Humanoid-v5: every zoo difference and its trust region
-# read per action dimension (sb3-contrib's zoo side gets 1103 on 5 seeds, our zoo row 450 on 3).
-CANDIDATES_1M["zoo-maxkl017"] = (CANDIDATES_1M["zoo"][0] + ["trpo.max_kl=0.17"],
-                                 "every zoo difference, trust region 0.17 (sb3-contrib's 0.01 per dimension on Humanoid)")
+# The exact sb3-contrib zoo side on Humanoid-v5: every zoo difference and the per-dimension KL
+# (sb3-contrib's zoo side gets 1103 on 5 seeds, our zoo row 450 on 3).
+CANDIDATES_1M["zoo-sb3kl17"] = (CANDIDATES_1M["zoo"][0] + _SB3KL[17],
+                                "every zoo difference and sb3-contrib's per-dimension KL (Humanoid)")
 
 
 def candidates(budget: str) -> dict[str, tuple[list[str], str]]:
