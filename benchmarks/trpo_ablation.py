@@ -104,6 +104,11 @@ CANDIDATES_1M.update({
 # (sb3-contrib's zoo side gets 1103 on 5 seeds, our zoo row 450 on 3).
 CANDIDATES_1M["zoo-sb3kl17"] = (CANDIDATES_1M["zoo"][0] + _SB3KL[17],
                                 "every zoo difference and sb3-contrib's per-dimension KL (Humanoid)")
+# Which zoo difference carries zoo-sb3kl17 on Humanoid (1070 on seed 0, sb3kl17 alone 631): one each.
+CANDIDATES_1M.update({
+    f"sb3kl17-{name}": (_SB3KL[17] + _ZOO[name][0], f"sb3kl17 + {_ZOO[name][1]}")
+    for name in ("critic20x128", "rscale", "batch2x1024", "cg25")
+})
 
 
 def candidates(budget: str) -> dict[str, tuple[list[str], str]]:
