@@ -46,6 +46,7 @@ def test_defaults_load():
     assert cfg.trpo.max_kl == 0.01 and cfg.trpo.cg_iters == 10 and cfg.trpo.cg_damping == 0.1
     assert cfg.trpo.backtrack_coef == 0.8 and cfg.trpo.max_backtracks == 10
     assert cfg.trpo.fvp_subsample == 1.0 and cfg.trpo.normalize_advantage is True
+    assert cfg.trpo.kl_per_action_dim is False
     assert (cfg.value.gamma, cfg.value.lmbda, cfg.value.lr) == (0.99, 0.95, 1e-3)
     assert (cfg.value.epochs, cfg.value.minibatch_size, cfg.value.loss_type) == (5, 64, "l2")
     assert cfg.ppo.clip_epsilon == 0.2 and cfg.ppo.lr == 3e-4 and cfg.ppo.max_grad_norm == 0.5
@@ -209,6 +210,7 @@ def test_dmc_names():
         (["trpo.backtrack_coef=0"], "trpo.backtrack_coef"),
         (["trpo.fvp_subsample=0"], "trpo.fvp_subsample"),
         (["trpo.fvp_subsample=1.5"], "trpo.fvp_subsample"),
+        (["trpo.kl_per_action_dim=sometimes"], "trpo.kl_per_action_dim"),
         (["value.gamma=0"], "value.gamma"),
         (["value.gamma=1.01"], "value.gamma"),
         (["value.lmbda=0"], "value.lmbda"),

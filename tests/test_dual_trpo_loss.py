@@ -232,6 +232,28 @@ def test_forward_and_state_dict_cover_both_halves():
     assert "iteration" in state
 
 
+def test_kl_per_action_dim_reaches_both_policy_steps():
+    """Both steps measure their trust region per action dimension: the same as max_kl·d and
+    cg_damping·d on the summed KL (d = 2), for the behaviour and the target policy."""
+    per_dim = make_dual(kl_per_action_dim=True, max_kl=0.01, cg_damping=0.1)
+    summed = make_dual(max_kl=0.02, cg_damping=0.2)
+    for loss in (per_dim, summed):
+        perturb(loss.target_actor)  # the target differs from mu, so its step is importance-weighted
+        loss.make_value_estimator(ValueEstimators.GAE, gamma=0.99, lmbda=0.95)
+    td = collect(per_dim.behavior_actor)
+    infos = []
+    for loss in (per_dim, summed):
+        batch = td.clone()
+        loss.value_estimator(batch)
+        infos.append(loss.trust_region_step(batch))
+    for actor in ("behavior_actor", "target_actor"):
+        a, b = (get_flat_params(list(getattr(loss, actor).parameters())) for loss in (per_dim, summed))
+        torch.testing.assert_close(a, b)
+    for half in ("behavior", "target"):
+        assert infos[0][f"{half}_accepted"].item()
+        assert infos[0][f"{half}_kl"].item() == pytest.approx(infos[1][f"{half}_kl"].item() / 2, rel=1e-6)
+
+
 def test_mismatched_or_shared_critic_keys_are_refused():
     torch.manual_seed(0)
     with pytest.raises(ValueError, match="target_state_value"):

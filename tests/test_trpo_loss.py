@@ -104,6 +104,34 @@ def test_actor_is_updated_in_place():
     assert not torch.equal(get_flat_params(list(actor.parameters())), theta0)
 
 
+def test_kl_per_action_dim_is_the_summed_kl_with_max_kl_and_damping_times_d():
+    """sb3-contrib's trust region (a Gaussian KL averaged over the d action dimensions as well as
+    the batch) is exactly our summed KL with max_kl·d and cg_damping·d (d = 2 here)."""
+    per_dim, actor_a, _ = make_loss(kl_per_action_dim=True, max_kl=0.01, cg_damping=0.1)
+    summed, actor_b, _ = make_loss(max_kl=0.02, cg_damping=0.2)
+    plain, actor_c, _ = make_loss(max_kl=0.01, cg_damping=0.1)
+    td = fake_rollout(actor_a, (64,))
+    td["advantage"] = torch.randn(64, 1, generator=torch.Generator().manual_seed(1))
+    with torch.no_grad():
+        old = actor_a.get_dist(td)
+    info_a = per_dim.trust_region_step(td.clone())
+    info_b = summed.trust_region_step(td.clone())
+    info_c = plain.trust_region_step(td.clone())
+    assert info_a["accepted"].item() and info_b["accepted"].item()
+    theta_a, theta_b = (get_flat_params(list(a.parameters())) for a in (actor_a, actor_b))
+    torch.testing.assert_close(theta_a, theta_b, rtol=1e-4, atol=1e-6)
+    assert info_a["line_search_steps"].item() == info_b["line_search_steps"].item()
+    # the diagnostic is per dimension: the summed KL of the same step / d, and within max_kl
+    with torch.no_grad():
+        summed_kl = torch.distributions.kl_divergence(old, actor_a.get_dist(td)).mean().item()
+    assert info_a["kl"].item() == pytest.approx(summed_kl / 2, rel=1e-4)
+    assert info_a["kl"].item() == pytest.approx(info_b["kl"].item() / 2, rel=1e-4)
+    assert info_a["kl"].item() <= 0.01
+    # and it is not the plain summed-KL step with the same numbers
+    assert not torch.allclose(theta_a, get_flat_params(list(actor_c.parameters())), atol=1e-4)
+    assert info_c["kl"].item() <= 0.01 < summed_kl
+
+
 def test_constructor_refuses_impossible_values():
     with pytest.raises(ValueError, match="max_kl"):
         make_loss(max_kl=0.0)

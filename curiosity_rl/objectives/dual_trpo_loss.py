@@ -52,7 +52,8 @@ class DualTRPOLoss(LossModule):
 
     Keyword Args:
         max_kl, cg_iters, cg_damping, backtrack_coef, max_backtracks, normalize_advantage,
-        loss_critic_type, fvp_subsample: as in :class:`TRPOLoss`, shared by both steps.
+        loss_critic_type, fvp_subsample, kl_per_action_dim: as in :class:`TRPOLoss`, shared
+            by both steps (the sync and divergence KLs stay summed over the dimensions).
         is_clip: truncation c of the target's importance ratio, min(π/μ, c); ``None``
             (default) is the report's untruncated eq. 6.2.
         target_value_estimator: ``"gae"`` (default, the report: GAE on μ's data),
@@ -204,6 +205,7 @@ class DualTRPOLoss(LossModule):
         normalize_advantage: bool = True,
         loss_critic_type: str = "l2",
         fvp_subsample: float = 1.0,
+        kl_per_action_dim: bool = False,
         is_clip: float | None = None,
         target_value_estimator: str = "gae",
         vtrace_rho_thresh: float = 1.0,
@@ -269,6 +271,7 @@ class DualTRPOLoss(LossModule):
             normalize_advantage=normalize_advantage,
             loss_critic_type=loss_critic_type,
             fvp_subsample=fvp_subsample,
+            kl_per_action_dim=kl_per_action_dim,
         )
         self.behavior_loss = TRPOLoss(behavior_actor, behavior_critic,
                                       **{**common, "max_kl": max_kl if behavior_max_kl is None else behavior_max_kl})

@@ -60,6 +60,13 @@ class TRPOLoss(LossModule):
             step and this has no effect; Dual TRPO's target policy uses it (eq. 6.2).
         fvp_subsample: fraction of the batch used for Fisher-vector products, in (0, 1];
             1.0 (default) uses every sample. Baselines uses 0.2 to save compute.
+        kl_per_action_dim: measure the trust region's KL per action dimension: the KL of
+            the action distribution (summed over its d dimensions) divided by d, so that
+            ``max_kl`` and ``cg_damping`` apply per dimension, as in sb3-contrib's TRPO
+            (its Gaussian KL is a mean over the batch *and* the action dimensions). It is
+            exactly ``max_kl·d`` and ``cg_damping·d`` on the summed KL: the step is
+            (H + d·damping·I)⁻¹ĝ scaled to a summed KL of d·max_kl. The ``kl``
+            diagnostic is then per dimension too. Default False (Baselines' summed KL).
 
     The denominator of the importance ratio is ``tensor_keys.sample_log_prob``, the
     log-probability stored when the data was collected; the KL of the trust region is
@@ -135,6 +142,7 @@ class TRPOLoss(LossModule):
         loss_critic_type: str = "l2",
         is_clip: float | None = None,
         fvp_subsample: float = 1.0,
+        kl_per_action_dim: bool = False,
     ):
         if not max_kl > 0:
             raise ValueError(f"max_kl must be > 0, got {max_kl}")
@@ -166,6 +174,7 @@ class TRPOLoss(LossModule):
         self.loss_critic_type = loss_critic_type
         self.is_clip = is_clip
         self.fvp_subsample = float(fvp_subsample)
+        self.kl_per_action_dim = bool(kl_per_action_dim)
         keys = {}
         if len(getattr(actor_network, "log_prob_keys", ())) == 1:
             keys["sample_log_prob"] = actor_network.log_prob_keys[0]
@@ -278,7 +287,8 @@ class TRPOLoss(LossModule):
 
         1. ĝ = ∇_θ L(θ) with L the importance-ratio surrogate (eq. 4.6; line 7);
         2. x ≈ (H + damping·I)⁻¹ ĝ by conjugate gradient, H the Hessian of the mean
-           KL(π_old || π_θ) applied through Fisher-vector products (line 8);
+           KL(π_old || π_θ) (divided by the action dimension under ``kl_per_action_dim``)
+           applied through Fisher-vector products (line 8);
         3. θ ← θ + α^j sqrt(2δ / xᵀ(H + damping·I)x) x for the smallest j ≤ K whose KL is
            ≤ δ and whose surrogate improves; otherwise θ is restored exactly (line 9).
 
@@ -318,11 +328,14 @@ class TRPOLoss(LossModule):
                                                       self.is_clip)
             return surrogate if penalty_fn is None else surrogate - penalty_fn(dist)
 
+        # d, the number of action dimensions the KL is averaged over (1: the summed KL)
+        kl_dims = float(old_dist.event_shape.numel()) if self.kl_per_action_dim else 1.0
+
         def kl_fn() -> torch.Tensor:
-            return kl_divergence(old_dist, self.get_dist(td)).mean()
+            return kl_divergence(old_dist, self.get_dist(td)).mean() / kl_dims
 
         def fvp_kl_fn() -> torch.Tensor:
-            return kl_divergence(old_dist_fvp, self.get_dist(td_fvp)).mean()
+            return kl_divergence(old_dist_fvp, self.get_dist(td_fvp)).mean() / kl_dims
 
         result = natural_gradient_step(
             list(self.actor_network.parameters()),

@@ -46,8 +46,8 @@ COLUMNS: dict[str, str] = {
     "train_episodes": "number of training episodes that ended in this batch",
     "eval_return": "mean deterministic extrinsic return of the evaluated policy (evaluation iterations)",
     "eval_return_std": "its standard deviation over the evaluation episodes",
-    "kl": "TRPO: mean KL(before || after) of the trust-region step; PPO: ClipPPOLoss's kl_approx "
-          "on the last minibatch",
+    "kl": "TRPO: mean KL(before || after) of the trust-region step (per action dimension under "
+          "trpo.kl_per_action_dim); PPO: ClipPPOLoss's kl_approx on the last minibatch",
     "surrogate_improvement": "surrogate gain of the accepted step (0 if rejected)",
     "line_search_steps": "backtracking steps the line search took",
     "accepted": "1 if the step was accepted, 0 if the actor was restored",
@@ -196,6 +196,7 @@ def build_agent(cfg, env) -> Agent:
         normalize_advantage=trpo.normalize_advantage,
         loss_critic_type=value.loss_type,
         fvp_subsample=trpo.fvp_subsample,
+        kl_per_action_dim=trpo.kl_per_action_dim,
     )
     gae = dict(gamma=value.gamma, lmbda=value.lmbda)
     critic_fit = dict(critic_epochs=value.epochs, critic_minibatch_size=value.minibatch_size)

@@ -153,6 +153,8 @@ class TRPOConfig:
     normalize_advantage: bool = _f(True, "standardise advantages over the batch")
     fvp_subsample: float = _f(1.0, "fraction of the batch used for Fisher-vector products, in (0, 1]",
                               gt=0, le=1)
+    kl_per_action_dim: bool = _f(False, "measure the trust region's KL per action dimension (sb3-contrib's "
+                                 "convention): max_kl and cg_damping then apply per dimension")
 
 
 @dataclass
