@@ -109,6 +109,12 @@ CANDIDATES_1M.update({
     f"sb3kl17-{name}": (_SB3KL[17] + _ZOO[name][0], f"sb3kl17 + {_ZOO[name][1]}")
     for name in ("critic20x128", "rscale", "batch2x1024", "cg25")
 })
+# HalfCheetah's and Ant's shipped configs start from std 0.61 (trpo_halfcheetah.yaml, trpo_ant.yaml):
+# the per-dimension trust region on top of it.
+CANDIDATES_1M.update({
+    f"std-0.5-sb3kl{d}": (CANDIDATES_1M["std-0.5"][0] + _SB3KL[d], f"std 0.61 + sb3kl{d} ({task})")
+    for d, task in ((6, "HalfCheetah"), (8, "Ant"))
+})
 
 
 def candidates(budget: str) -> dict[str, tuple[list[str], str]]:
