@@ -86,7 +86,8 @@ CANDIDATES_1M: dict[str, tuple[list[str], str]] = {
     "std-1": (["model.init_log_std=-1.0"], "initial std exp(-1) = 0.37, about Humanoid's action bound 0.4"),
     # sb3-contrib's TRPO averages its Gaussian KL over the action dimensions as well as the batch
     # (sb3 kl_divergence returns [batch, action_dim]; trpo.py takes .mean()), so its target_kl 0.01
-    # is our max_kl (a KL summed over them) 0.01 x action_dim: 0.17 on Humanoid-v5's 17 (session 19).
+    # is our max_kl (a KL summed over them) 0.01 x action_dim: 0.17 on Humanoid-v5's 17 (session 19;
+    # only half of the equivalence, the damping scales too: see sb3kl17 below).
     "maxkl017": (["trpo.max_kl=0.17"], "sb3-contrib's effective trust region on Humanoid (0.01 per action dimension)"),
 }
 # sb3-contrib's KL is a mean over the action dimensions, and so is the Hessian its conjugate
@@ -95,10 +96,11 @@ CANDIDATES_1M: dict[str, tuple[list[str], str]] = {
 # step scales to a summed KL of 0.01 d). maxkl017 scaled only the first, so its steps were
 # larger than sb3-contrib's (session 19's probe: sb3-contrib's realized KL ~0.046 summed).
 # Each "sb3kl<d>" row is meant for the task with d action dimensions (session 20).
-_SB3KL = {d: [f"trpo.max_kl={0.01 * d:.2f}", f"trpo.cg_damping={0.1 * d:.1f}"] for d in (3, 6, 8, 17)}
+_SB3KL_TASKS = {3: "Hopper", 6: "Walker2d, HalfCheetah", 8: "Ant", 17: "Humanoid"}  # d -> tasks
+_SB3KL = {d: [f"trpo.max_kl={0.01 * d:.2f}", f"trpo.cg_damping={0.1 * d:.1f}"] for d in _SB3KL_TASKS}
 CANDIDATES_1M.update({
-    f"sb3kl{d}": (over, f"sb3-contrib's trust region on {d} action dimensions ({tasks})")
-    for (d, over), tasks in zip(_SB3KL.items(), ["Hopper", "Walker2d, HalfCheetah", "Ant", "Humanoid"], strict=True)
+    f"sb3kl{d}": (_SB3KL[d], f"sb3-contrib's trust region on {d} action dimensions ({tasks})")
+    for d, tasks in _SB3KL_TASKS.items()
 })
 # The exact sb3-contrib zoo side on Humanoid-v5: every zoo difference and the per-dimension KL
 # (sb3-contrib's zoo side gets 1103 on 5 seeds, our zoo row 450 on 3).
