@@ -23,8 +23,9 @@ and a mechanism screened on every task its own aggregate line (``aggregate_scree
 With ``--shipped``, each task's row comes from the runs that measured the *shipped* configs
 (:data:`SHIPPED`: the tag and file stem of TRPO's and Dual TRPO's runs per task), so the goal is
 judged on what a user gets: ``python benchmarks/dual_final.py --shipped --out
-benchmarks/results/dual_final_shipped.md``. With ``--candidate NAME`` the TRPO rows are the same and
-the Dual rows a candidate default's runs (:data:`CANDIDATES`), e.g. ``--candidate klpen``.
+benchmarks/results/dual_final_shipped.md``. With ``--candidate NAME`` the TRPO rows are the runs the
+candidates were screened against (:data:`CANDIDATE_TRPO`) and the Dual rows a candidate default's runs
+(:data:`CANDIDATES`), e.g. ``--candidate klpen``.
 """
 from __future__ import annotations
 
@@ -56,8 +57,18 @@ SHIPPED: dict[str, tuple[tuple[str, str], tuple[str, str]]] = {
     "humanoid": (("1M_final", "trpo_humanoid"), ("1M_final_screen", "dual_humanoid_synckl")),
 }
 
+# The TRPO runs every candidate below was screened against (sessions 12-18, the shipped TRPO of then): a
+# candidate's Dual runs were made on the task configs of those sessions, so they keep that baseline when a
+# task's shipped TRPO config changes later (issue 14's per-task configs).
+CANDIDATE_TRPO: dict[str, tuple[str, str]] = {
+    "hopper": ("1M_final", "trpo_hopper"),
+    "walker": ("1M_final", "trpo_walker"),
+    "halfcheetah": ("1M_final_hcstd", "trpo_halfcheetah"),
+    "humanoid": ("1M_final", "trpo_humanoid"),
+}
+
 # Candidate Dual defaults (session 13): name -> task -> (tag, stem) of the candidate's Dual runs, judged
-# against SHIPPED's TRPO runs with ``--candidate NAME`` (tasks without runs yet are left out).
+# against CANDIDATE_TRPO's runs with ``--candidate NAME`` (tasks without runs yet are left out).
 # Walker2d's are the bonus-robustness grid's beta 0.1 runs (dual_beta.py CANDIDATES): same settings.
 CANDIDATES: dict[str, dict[str, tuple[str, str]]] = {
     "klpen": {"hopper": ("1M_final_klpen", "dual_hopper"), "walker": ("1M_beta0.1_klpen", "dual_walker"),
@@ -82,8 +93,8 @@ CANDIDATES: dict[str, dict[str, tuple[str, str]]] = {
 
 
 def candidate_sources(name: str) -> dict[str, tuple[tuple[str, str], tuple[str, str]]]:
-    """``build``'s sources for candidate ``name``: SHIPPED's TRPO runs against the candidate's Dual."""
-    return {task: (SHIPPED[task][0], dual) for task, dual in CANDIDATES[name].items()}
+    """``build``'s sources for candidate ``name``: CANDIDATE_TRPO's runs against the candidate's Dual."""
+    return {task: (CANDIDATE_TRPO[task], dual) for task, dual in CANDIDATES[name].items()}
 
 
 def final(record: dict) -> float:
@@ -187,7 +198,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--shipped", action="store_true",
                         help="each task's rows from the runs of the shipped configs (SHIPPED), not --tag's")
     parser.add_argument("--candidate", choices=sorted(CANDIDATES),
-                        help="SHIPPED's TRPO runs against this candidate default's Dual runs (CANDIDATES)")
+                        help="CANDIDATE_TRPO's runs against this candidate default's Dual runs (CANDIDATES)")
     parser.add_argument("--out", type=Path, help="write the table here (and the numbers beside it as .json)")
     parser.add_argument("--reps", type=int, default=20_000, help="bootstrap resamples")
     args = parser.parse_args(argv)

@@ -113,14 +113,14 @@ def test_shipped_dual_runs_used_a_config_that_equals_the_shipped_task_config():
         assert screened == shipped, dual_stem
 
 
-def test_a_candidate_is_judged_against_the_shipped_trpo_runs_on_the_tasks_it_has(tmp_path, monkeypatch):
+def test_a_candidate_is_judged_against_the_trpo_runs_of_its_screen_on_the_tasks_it_has(tmp_path, monkeypatch):
     monkeypatch.setattr(dual_final, "LEARNING", tmp_path)
     monkeypatch.setitem(dual_final.CANDIDATES, "c", {"hopper": ("cand", "dual_hopper"), "walker": ("grid", "dual_walker")})
     for seed in (0, 1):
         write(tmp_path / "1M_final", "trpo_hopper", seed, 100.0, [100.0] * 5)
         write(tmp_path / "cand", "dual_hopper", seed, 97.0, [97.0] * 5)
     sources = dual_final.candidate_sources("c")
-    assert sources["hopper"] == (dual_final.SHIPPED["hopper"][0], ("cand", "dual_hopper"))
+    assert sources["hopper"] == (dual_final.CANDIDATE_TRPO["hopper"], ("cand", "dual_hopper"))
     text, result = dual_final.build("unused", reps=200, sources=sources)
     assert list(result["tasks"]) == ["hopper"]  # walker's candidate runs are not there yet
     assert result["tasks"]["hopper"]["ratio"] == pytest.approx(-0.03) and result["tasks"]["hopper"]["goal_met"]
