@@ -233,7 +233,9 @@ class DualConfig:
     sync_every: int | None = _f(10, "copy the target policy into the exploration policy every this many "
                                 "iterations (>= 1); null = no schedule (sync only on sync_kl, or never)", ge=1)
     sync_kl: float | None = _f(None, "also sync when the mean KL(target || exploration) on the batch "
-                               "exceeds this; null = sync on the sync_every schedule only", gt=0)
+                               "exceeds this (summed over action dimensions, also with "
+                               "trpo.kl_per_action_dim, whose steps then move up to max_kl * d summed); "
+                               "null = sync on the sync_every schedule only", gt=0)
     sync_critic: bool = _f(True, "a sync also copies the target's critic (a value of r alone) into the "
                            "exploration policy's (a value of r + beta*r_int); false = copy the actor only")
     is_clip: float | None = _f(None, "truncation c of the target's importance ratio, min(pi/mu, c); "
