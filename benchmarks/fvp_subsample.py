@@ -38,7 +38,7 @@ FRACTIONS = (1.0, 0.5, 0.2, 0.1)
 def main(batches: int = 20) -> None:
     torch.set_num_threads(1)
     torch.manual_seed(0)
-    cfg = load_config(str(ROOT / "configs" / "trpo_hopper.yaml"), [])
+    cfg = load_config(str(ROOT / "configs" / "base.yaml"), [])  # the generic defaults (Hopper-v5)
     env = make_env(cfg.env, seed=0)
     agent = build_agent(cfg, env)
     loss = agent.loss

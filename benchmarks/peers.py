@@ -72,7 +72,8 @@ sys.path.insert(0, str(ROOT))
 from curiosity_rl.training.atomic import atomic_write_text  # noqa: E402
 from curiosity_rl.training.evaluation import EVAL_SEED_OFFSET  # noqa: E402  (our loop's rule, for both sides)
 # the generic defaults themselves, not a task file (a task file may carry its own settings, as
-# trpo_ant.yaml does); base.yaml resolves to the same config as trpo_hopper.yaml (tests/test_trpo_ablation.py)
+# trpo_ant.yaml does); the early ours-side runs named configs/trpo_hopper.yaml, then equal to base.yaml
+# (tests/test_trpo_ablation.py checks their recorded settings are base.yaml's)
 CONFIG = ROOT / "configs" / "base.yaml"
 RESULTS = ROOT / "benchmarks" / "results" / "peers"
 RUNS = ROOT / "runs" / "peers"

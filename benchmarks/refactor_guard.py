@@ -40,11 +40,14 @@ FRAMES = 20480
 # Each case pins the settings its reference was recorded with (value.lmbda 0.98 and the report's
 # Dual TRPO were the defaults then; configs/base.yaml and configs/dual_base.yaml changed since).
 _RECORDED = ["value.lmbda=0.98"]
+# the critic fit the Hopper references were recorded with (base.yaml's), pinned so that a Hopper file's own
+# settings (issue 14's per-task configs) do not change what the case measures
+_HOPPER_CRITIC = ["value.epochs=5", "value.minibatch_size=64"]
 CASES = {
-    "trpo_hopper": ("configs/trpo_hopper.yaml", [*_RECORDED]),
+    "trpo_hopper": ("configs/trpo_hopper.yaml", [*_RECORDED, *_HOPPER_CRITIC]),
     "ppo_hopper": ("configs/ppo_hopper.yaml", []),  # sets its own lambda 0.95
     "trpo_nrnd_hopper": ("configs/trpo_nrnd_hopper.yaml", [*_RECORDED]),
-    "dual_hopper": ("configs/dual_hopper.yaml", [*_RECORDED, "dual.variant=report"]),
+    "dual_hopper": ("configs/dual_hopper.yaml", [*_RECORDED, *_HOPPER_CRITIC, "dual.variant=report"]),
     # recorded before the sparse configs shipped dual.ess_min 0.9 and 8192 frames per batch
     # (session 9): the report's variant on 4096-frame batches
     "dual_cartpole_ar4": ("configs/sparse/dual_cartpole_ar4.yaml",

@@ -5,7 +5,7 @@ so slow drifts of the machine's load hit every row alike):
 
 * ``raw_gym``        raw gymnasium ``Hopper-v5`` steps/s, random actions, one process;
 * ``collect``        our collection only: TorchRL ``Collector`` with our Gaussian actor on
-                     the default-config env (``configs/trpo_hopper.yaml``), frames/s;
+                     the env of the generic defaults (``configs/base.yaml``, Hopper-v5), frames/s;
 * ``train_trpo``     end-to-end TRPO frames/s through :func:`curiosity_rl.training.loop.train`
                      (evaluation pushed out by a huge ``eval.every_frames``);
 * ``train_dual_trpo`` the same for Dual TRPO;
@@ -20,6 +20,11 @@ Usage (from the repository root, venv active, ``MUJOCO_GL=egl``)::
     python benchmarks/throughput.py                 # ~3-5 minutes on a 2-core machine
     python benchmarks/throughput.py --reps 5 --train-frames 40960 --skip-sb3
     python benchmarks/throughput.py --num-envs 1    # override env.num_envs of the config
+    python benchmarks/throughput.py --config configs/trpo_hopper.yaml  # a task's own settings
+
+The default config is ``configs/base.yaml`` (its task is Hopper-v5): the generic defaults every
+user starts from, and what ``configs/trpo_hopper.yaml`` was until Hopper got its own critic fit
+(issue 14, session 22), so figures before and after that compare.
 """
 from __future__ import annotations
 
@@ -45,7 +50,7 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 ENV_ID = "Hopper-v5"
-CONFIG = REPO / "configs" / "trpo_hopper.yaml"
+CONFIG = REPO / "configs" / "base.yaml"
 
 
 # --------------------------------------------------------------------------- measurements
@@ -68,20 +73,20 @@ def raw_gym(steps: int, seed: int) -> float:
     return steps / dt
 
 
-def _config(overrides: list[str]):
+def _config(overrides: list[str], config: Path = CONFIG):
     from curiosity_rl.training.config import load_config
 
-    return load_config(str(CONFIG), overrides)
+    return load_config(str(config), overrides)
 
 
-def collect(frames: int, seed: int, overrides: list[str]) -> float:
+def collect(frames: int, seed: int, overrides: list[str], config: Path = CONFIG) -> float:
     """Frames/s of the loop's own collector set-up (policy forward + env + transforms)."""
     from torchrl.collectors import Collector
 
     from curiosity_rl.envs import make_env
     from curiosity_rl.training.agent import build_agent
 
-    cfg = _config([f"seed={seed}", *overrides])
+    cfg = _config([f"seed={seed}", *overrides], config)
     torch.set_num_threads(cfg.torch_threads)
     torch.manual_seed(cfg.seed)
     env = make_env(cfg.env, seed=cfg.seed)
@@ -101,14 +106,14 @@ def collect(frames: int, seed: int, overrides: list[str]) -> float:
     return n / dt
 
 
-def train_fps(algorithm: str, frames: int, seed: int, overrides: list[str]) -> dict:
+def train_fps(algorithm: str, frames: int, seed: int, overrides: list[str], config: Path = CONFIG) -> dict:
     """End-to-end frames/s of :func:`train` (collection + updates + logging + checkpoints)."""
     from curiosity_rl.training.loop import train
 
     with tempfile.TemporaryDirectory(prefix="bench_") as tmp:
         cfg = _config([f"algorithm={algorithm}", f"seed={seed}", f"collector.total_frames={frames}",
                        "eval.every_frames=1000000000", "eval.episodes=1", "logger.progress_bar=false",
-                       f"output_dir={tmp}/run", *overrides])
+                       f"output_dir={tmp}/run", *overrides], config)
         t0 = time.perf_counter()
         result = train(cfg)
         total = time.perf_counter() - t0
@@ -173,6 +178,8 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("--collect-frames", type=int, default=10240, help="collected frames per repetition")
     p.add_argument("--train-frames", type=int, default=20480, help="training frames per repetition")
     p.add_argument("--sb3-frames", type=int, default=20480, help="sb3-contrib TRPO frames per repetition")
+    p.add_argument("--config", type=Path, default=CONFIG, help="config of the collect and train rows (default: the "
+                   "generic defaults, configs/base.yaml)")
     p.add_argument("--num-envs", type=int, default=None, help="override env.num_envs of the config")
     p.add_argument("--skip-sb3", action="store_true", help="do not run sb3-contrib even if installed")
     p.add_argument("--out", default=str(REPO / "benchmarks" / "results"), help="directory of the JSON result")
@@ -181,7 +188,10 @@ def main(argv: list[str] | None = None) -> dict:
         p.error("--reps must be >= 1")
 
     overrides = [] if args.num_envs is None else [f"env.num_envs={args.num_envs}"]
-    cfg = _config(overrides)
+    config = args.config.resolve()
+    cfg = _config(overrides, config)
+    if cfg.env.name != ENV_ID:
+        p.error(f"--config's env.name is {cfg.env.name!r}; this benchmark measures {ENV_ID}")
     torch.set_num_threads(cfg.torch_threads)
     have_sb3 = not args.skip_sb3
     if have_sb3:
@@ -198,9 +208,9 @@ def main(argv: list[str] | None = None) -> dict:
     for rep in range(args.reps):
         seed = rep
         runs["raw_gym"].append(raw_gym(args.raw_steps, seed))
-        runs["collect"].append(collect(args.collect_frames, seed, overrides))
-        runs["train_trpo"].append(train_fps("trpo", args.train_frames, seed, overrides))
-        runs["train_dual_trpo"].append(train_fps("dual_trpo", args.train_frames, seed, overrides))
+        runs["collect"].append(collect(args.collect_frames, seed, overrides, config))
+        runs["train_trpo"].append(train_fps("trpo", args.train_frames, seed, overrides, config))
+        runs["train_dual_trpo"].append(train_fps("dual_trpo", args.train_frames, seed, overrides, config))
         if have_sb3:
             torch.set_num_threads(cfg.torch_threads)
             runs["sb3_trpo"].append(sb3_trpo(args.sb3_frames, seed))
@@ -246,7 +256,7 @@ def main(argv: list[str] | None = None) -> dict:
             "load_average_at_end": os.getloadavg() if hasattr(os, "getloadavg") else None,
         },
         "versions": _versions(),
-        "settings": {**vars(args), "config": os.path.relpath(CONFIG, REPO), "num_envs": cfg.env.num_envs,
+        "settings": {**vars(args), "config": os.path.relpath(config, REPO), "num_envs": cfg.env.num_envs,
                      "vectorization": cfg.env.vectorization, "frames_per_batch": cfg.collector.frames_per_batch},
         "labels": labels,
         "median_fps": medians,

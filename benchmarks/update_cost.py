@@ -60,7 +60,7 @@ def main() -> int:
     parser.add_argument("--reps", type=int, default=7)
     args = parser.parse_args()
     torch.set_num_threads(1)
-    cfg = load_config(str(ROOT / "configs" / "trpo_hopper.yaml"), [])
+    cfg = load_config(str(ROOT / "configs" / "base.yaml"), [])  # the generic defaults (Hopper-v5)
     env = make_env(cfg.env, seed=0)
     agent = build_agent(cfg, env)
     loss = agent.loss

@@ -95,11 +95,11 @@ def test_only_halfcheetahs_and_ants_configs_start_from_the_smaller_std():
     for path in CONFIGS:
         expected = -0.5 if path.stem in {"trpo_halfcheetah", "dual_halfcheetah", "trpo_ant"} else 0.0
         assert load_config(str(path), []).model.init_log_std == expected, path.stem
-    # apart from the std, the two HalfCheetah configs are their family's file with the task swapped
-    for algorithm in ("trpo", "dual"):
+    # apart from the std, the two HalfCheetah configs are their family's base with the task swapped
+    for algorithm, family in (("trpo", "base.yaml"), ("dual", "dual_base.yaml")):
         cheetah = load_config(str(CONFIGS[0].parent / f"{algorithm}_halfcheetah.yaml"), ["model.init_log_std=0.0"])
-        hopper = load_config(str(CONFIGS[0].parent / f"{algorithm}_hopper.yaml"), ["env.name=HalfCheetah-v5"])
-        assert cheetah == hopper, algorithm
+        generic = load_config(str(CONFIGS[0].parent / family), ["env.name=HalfCheetah-v5"])
+        assert cheetah == generic, algorithm
     ant = load_config(str(CONFIGS[0].parent / "trpo_ant.yaml"), ["model.init_log_std=0.0"])
-    assert ant == load_config(str(CONFIGS[0].parent / "trpo_hopper.yaml"), ["env.name=Ant-v5"])
+    assert ant == load_config(str(CONFIGS[0].parent / "base.yaml"), ["env.name=Ant-v5"])
 
