@@ -50,9 +50,10 @@ TOLERANCE = 0.05  # the goal: Dual's mean final return >= TRPO's - 5%
 # Where the runs of the shipped configs/{trpo,dual}_<task>.yaml are, per task: (tag, stem) of TRPO's
 # and of Dual TRPO's. Dual's default became sync_kl 0.01 in session 7 (screened as ``synckl`` on top
 # of 1M_final's TRPO runs); HalfCheetah's pair was rerun on its own std 0.61 in sessions 11-12, and
-# Humanoid's TRPO on its own reward scaling and per-dimension KL in session 21 (issue 14).
+# Humanoid's TRPO on its own reward scaling and per-dimension KL in session 21, and Hopper's pair on
+# its own critic fit in session 22 (issue 14).
 SHIPPED: dict[str, tuple[tuple[str, str], tuple[str, str]]] = {
-    "hopper": (("1M_final", "trpo_hopper"), ("1M_final_screen", "dual_hopper_synckl")),
+    "hopper": (("1M_final_hopper", "trpo_hopper"), ("1M_final_hopper", "dual_hopper")),
     "walker": (("1M_final", "trpo_walker"), ("1M_final_screen", "dual_walker_synckl")),
     "halfcheetah": (("1M_final_hcstd", "trpo_halfcheetah"), ("1M_final_hcstd", "dual_halfcheetah")),
     "humanoid": (("1M_final_humanoid", "trpo_humanoid"), ("1M_final_screen", "dual_humanoid_synckl")),

@@ -2,6 +2,7 @@
 and the 1M candidates are the differences of rl-baselines3-zoo's tuned TRPO (peers.py ZOO)."""
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -57,12 +58,24 @@ def test_the_sweep_runs_exactly_the_seeds_asked_for(seeds):
     assert _parse_seeds(args.seeds, args.seed_offset) == seeds
 
 
-def test_the_peer_benchmarks_generic_config_is_trpo_hoppers():
+def test_the_peer_benchmarks_run_the_generic_defaults():
     """peers.py and trpo_ablation.py run configs/base.yaml with only the task changed (issue 14's
-    protocol). Their recorded runs were made with configs/trpo_hopper.yaml, which today adds nothing
-    to base.yaml: if Hopper ever gets its own setting, this fails, and the recorded Hopper rows of
-    those benchmarks must be read as the generic defaults', not trpo_hopper.yaml's."""
+    protocol). Their early ours-side runs were recorded with configs/trpo_hopper.yaml, which then added
+    nothing to base.yaml; since session 22 it adds Hopper's critic fit. Those records stay the generic
+    defaults' rows: each one's recorded value-fit settings are base.yaml's (or its command's override)."""
     for module in (peers, trpo_ablation):
         assert module.CONFIG == ROOT / "configs" / "base.yaml", module.__name__
-    base, hopper = (load_config(str(ROOT / "configs" / f), []) for f in ("base.yaml", "trpo_hopper.yaml"))
-    assert base == hopper
+    base, hopper = (flat(config_to_dict(load_config(str(ROOT / "configs" / f), [])))
+                    for f in ("base.yaml", "trpo_hopper.yaml"))
+    assert {k for k in base if base[k] != hopper[k]} == {"value.epochs", "value.minibatch_size"}
+    checked = 0
+    for path in sorted((ROOT / "benchmarks" / "results" / "peers").glob("*/ours_*.json")):
+        record = json.loads(path.read_text())
+        if "configs/trpo_hopper.yaml" not in record["command"]:
+            continue
+        args = dict(a.split("=", 1) for a in record["command"].split() if "=" in a)
+        for key in ("epochs", "minibatch_size"):
+            want = int(args.get(f"value.{key}", base[f"value.{key}"]))
+            assert record["hyperparameters"]["value"][key] == want, (path.name, key)
+        checked += 1
+    assert checked >= 100

@@ -3,5 +3,9 @@
 # TRPO is TRPO (BENCHMARKS.md section 5, beta0); this asks whether a bonus ten times weaker keeps
 # mu close enough to pi to cost nothing while it still shapes mu's data.
 base: ../dual_hopper.yaml
+# screened on the generic critic fit, before dual_hopper.yaml had its own (issue 14, session 22)
+value:
+  epochs: 5
+  minibatch_size: 64
 novelty:
   beta: 0.01

@@ -6,5 +6,9 @@
 # Walker2d and 0.0014 on HalfCheetah (seed 0); the bound syncs every ~3 iterations on the first two
 # and every ~7 on HalfCheetah.
 base: ../dual_hopper.yaml
+# screened on the generic critic fit, before dual_hopper.yaml had its own (issue 14, session 22)
+value:
+  epochs: 5
+  minibatch_size: 64
 dual:
   sync_kl: 0.01
