@@ -2,6 +2,7 @@
 """Where one TRPO iteration's learning time goes, against the simulator's own cost per frame.
 
     python benchmarks/update_cost.py            # ~1 minute; writes benchmarks/results/update_cost_<date>.json
+    python benchmarks/update_cost.py --config configs/trpo_hopper.yaml  # Hopper's own critic fit (20 x 128)
 
 On real Hopper-v5 batches (default config: 1024 frames, 8 envs), each the median of
 ``--reps`` repetitions, in milliseconds per 1024-frame iteration:
@@ -9,7 +10,7 @@ On real Hopper-v5 batches (default config: 1024 frames, 8 envs), each the median
 * ``gae``           the value estimator (GAE) on the batch, no grad;
 * ``trust_region``  ``TRPOLoss.trust_region_step`` (gradient, 10 CG iterations of
                     Fisher-vector products, line search);
-* ``critic_fit``    ``fit_critic`` at the config's settings (5 epochs of 64-sample
+* ``critic_fit``    ``fit_critic`` at the config's settings (base.yaml: 5 epochs of 64-sample
                     minibatches = 80 Adam steps), the path training uses;
 * ``critic_plain``  the same 80 Adam steps written as a bare PyTorch loop on tensors
                     (no TensorDict, no LossModule): the floor for these settings;
@@ -58,9 +59,13 @@ def timed(fn, reps: int) -> float:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--reps", type=int, default=7)
+    parser.add_argument("--config", type=Path, default=ROOT / "configs" / "base.yaml",
+                        help="a Hopper-v5 config (default: the generic defaults, configs/base.yaml)")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    cfg = load_config(str(ROOT / "configs" / "base.yaml"), [])  # the generic defaults (Hopper-v5)
+    cfg = load_config(str(args.config), [])
+    if cfg.env.name != "Hopper-v5":
+        parser.error(f"--config's env.name is {cfg.env.name!r}; this benchmark measures Hopper-v5")
     env = make_env(cfg.env, seed=0)
     agent = build_agent(cfg, env)
     loss = agent.loss
@@ -132,7 +137,9 @@ def main() -> int:
     if out.exists():  # never overwrite an earlier run of the same day
         out = out.with_name(f"update_cost_{dt.datetime.now().strftime('%Y-%m-%dT%H%M')}.json")
     out.write_text(json.dumps({
-        "command": "python benchmarks/update_cost.py", "reps": args.reps, "ms_per_1024_frames": results,
+        "command": "python benchmarks/update_cost.py " + " ".join(sys.argv[1:]), "reps": args.reps,
+        "config": os.path.relpath(args.config.resolve(), ROOT),
+        "critic_fit_settings": {"epochs": cfg.value.epochs, "minibatch_size": cfg.value.minibatch_size}, "ms_per_1024_frames": results,
         "floor_frames_per_s": round(1024 / floor * 1000, 1), "date": dt.datetime.now().isoformat(timespec="seconds"),
         "load_average": os.getloadavg(),
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "torch": torch.__version__},
