@@ -12,7 +12,7 @@ On real Hopper-v5 batches (default config: 1024 frames, 8 envs), each the median
                     Fisher-vector products, line search);
 * ``critic_fit``    ``fit_critic`` at the config's settings (base.yaml: 5 epochs of 64-sample
                     minibatches = 80 Adam steps), the path training uses;
-* ``critic_plain``  the same 80 Adam steps written as a bare PyTorch loop on tensors
+* ``critic_plain``  the same Adam steps written as a bare PyTorch loop on tensors
                     (no TensorDict, no LossModule): the floor for these settings;
 * ``raw_sim``       1024 raw gymnasium Hopper-v5 steps with random actions.
 
@@ -139,7 +139,8 @@ def main() -> int:
     out.write_text(json.dumps({
         "command": "python benchmarks/update_cost.py " + " ".join(sys.argv[1:]), "reps": args.reps,
         "config": os.path.relpath(args.config.resolve(), ROOT),
-        "critic_fit_settings": {"epochs": cfg.value.epochs, "minibatch_size": cfg.value.minibatch_size}, "ms_per_1024_frames": results,
+        "critic_fit_settings": {"epochs": cfg.value.epochs, "minibatch_size": cfg.value.minibatch_size},
+        "ms_per_1024_frames": results,
         "floor_frames_per_s": round(1024 / floor * 1000, 1), "date": dt.datetime.now().isoformat(timespec="seconds"),
         "load_average": os.getloadavg(),
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "torch": torch.__version__},
