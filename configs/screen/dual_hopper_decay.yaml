@@ -2,10 +2,6 @@
 # novelty.beta_decay_frames 500000: beta falls linearly from 0.1 to 0 over the first half of the
 # 1M-frame run, so mu explores early and, from 500k frames on, mu and pi step on the extrinsic
 # reward alone from the same actor after every sync (nearly TRPO for the second half).
-base: ../dual_hopper.yaml
-# screened on the generic critic fit, before dual_hopper.yaml had its own (issue 14, session 22)
-value:
-  epochs: 5
-  minibatch_size: 64
+base: base/dual_hopper.yaml  # dual_hopper.yaml as screened (its critic fit then)
 novelty:
   beta_decay_frames: 500000

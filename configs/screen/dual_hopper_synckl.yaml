@@ -5,10 +5,6 @@
 # KL(pi || mu) grows by about 0.004 per iteration after a sync on Humanoid and Hopper, 0.002 on
 # Walker2d and 0.0014 on HalfCheetah (seed 0); the bound syncs every ~3 iterations on the first two
 # and every ~7 on HalfCheetah.
-base: ../dual_hopper.yaml
-# screened on the generic critic fit, before dual_hopper.yaml had its own (issue 14, session 22)
-value:
-  epochs: 5
-  minibatch_size: 64
+base: base/dual_hopper.yaml  # dual_hopper.yaml as screened (its critic fit then)
 dual:
   sync_kl: 0.01
