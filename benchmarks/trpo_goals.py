@@ -11,8 +11,9 @@ Reads, never runs. Three goals (issue 14), each on the runs that measured what a
 * **1M frames**, each task's shipped config (:data:`OURS_1M`, the files ``configs/trpo_<task>.yaml``):
   our mean >= the best published TRPO figure (:data:`PUBLISHED`), and >= sb3-contrib with
   rl-baselines3-zoo's hyperparameters (``benchmarks/results/peers/1M/``, side ``sb3_zoo``) on the seeds
-  both sides ran. Beside the means: the medians, and the exact two-sided Mann-Whitney U p-value of all
-  of both sides' seeds (scipy), because 3-8 seeds of a MuJoCo task spread by thousands.
+  both sides ran. Beside the means: the medians, the exact two-sided Mann-Whitney U p-value of all
+  of both sides' seeds (scipy), because 3-8 seeds of a MuJoCo task spread by thousands, and how many
+  seeds per side would resolve a difference of means that large (:func:`seeds_to_resolve`).
 * **Speed**: end-to-end frames/s against sb3-contrib's, from the newest
   ``benchmarks/results/throughput_*.json`` that measured sb3-contrib side by side (goal 2x).
 
@@ -26,6 +27,7 @@ budget, a multiple of its 2048-frame batch), evaluated over 10 deterministic epi
 from __future__ import annotations
 
 import json
+import math
 import statistics
 import sys
 from pathlib import Path
@@ -86,6 +88,19 @@ def mann_whitney_p(a: list[float], b: list[float]) -> float | None:
     return float(mannwhitneyu(a, b, alternative="two-sided", method="exact").pvalue)
 
 
+def seeds_to_resolve(a: list[float], b: list[float], alpha: float = 0.05, power: float = 0.8) -> int | None:
+    """Seeds per side a two-sided test at level ``alpha`` needs to detect, with probability ``power``,
+    a difference of means as large as ``a``'s and ``b``'s, at their spread (the normal approximation
+    n = 2 (z_{1-alpha/2} + z_{power})^2 s^2 / d^2, s^2 the mean of the two sample variances);
+    at least 2; None below 2 runs a side or when the means are equal."""
+    if min(len(a), len(b)) < 2 or statistics.mean(a) == statistics.mean(b):
+        return None
+    z = statistics.NormalDist().inv_cdf
+    var = (statistics.variance(a) + statistics.variance(b)) / 2
+    diff = statistics.mean(a) - statistics.mean(b)
+    return max(2, math.ceil(2 * (z(1 - alpha / 2) + z(power)) ** 2 * var / diff ** 2))
+
+
 def goal_100k(results: Path = RESULTS) -> dict:
     ours, sb3 = peer_runs("100k", "ours", results), peer_runs("100k", "sb3", results)
     rows = {}
@@ -119,7 +134,8 @@ def goal_1m(results: Path = RESULTS) -> dict:
             a, b = statistics.mean(mine[s] for s in shared), statistics.mean(theirs[s] for s in shared)
             row.update(ours_mean_shared=a, zoo_mean_shared=b, zoo_ratio_shared=a / b, zoo_met=a >= b,
                        zoo_mean=statistics.mean(theirs.values()), zoo_median=statistics.median(theirs.values()),
-                       mann_whitney_p=mann_whitney_p(list(mine.values()), list(theirs.values())))
+                       mann_whitney_p=mann_whitney_p(list(mine.values()), list(theirs.values())),
+                       seeds_to_resolve=seeds_to_resolve(list(mine.values()), list(theirs.values())))
         rows[task] = row
     return rows
 
@@ -158,8 +174,8 @@ def build(results: Path | None = None) -> tuple[str, dict]:
                      f"| {peers._ratio(r['ours_median'], r['sb3_median'])} | {_yes(r['met'])} |")
     lines += ["", "### 1M frames, each task's shipped config, against the published figure and the zoo side", "",
               "| task | config (runs) | ours per seed | mean (median) | published | met | zoo side per seed "
-              "| mean (median) | ours/zoo, shared seeds | met | Mann-Whitney p |",
-              "| --- |" + " --- |" * 10]
+              "| mean (median) | ours/zoo, shared seeds | met | Mann-Whitney p | seeds to resolve |",
+              "| --- |" + " --- |" * 11]
     for task, r in result["1M"].items():
         ours = ", ".join(f"{v:.0f}" for v in r["ours"].values())
         zoo = ", ".join(f"{v:.0f}" for v in r["zoo"].values()) or "—"
@@ -170,7 +186,7 @@ def build(results: Path | None = None) -> tuple[str, dict]:
             f"| {task} | {r['config']} ({r['source']}) | {ours} | {r['ours_mean']:.0f} ({r['ours_median']:.0f}) "
             f"| {r['published']:.0f} ({r['published_source']}) | {_yes(r['published_met'])} | {zoo} "
             f"| {_f(r.get('zoo_mean'))} ({_f(r.get('zoo_median'))}) | {ratio} | {_yes(r.get('zoo_met'))} "
-            f"| {_f(r.get('mann_whitney_p'), '.2f')} |")
+            f"| {_f(r.get('mann_whitney_p'), '.2f')} | {_f(r.get('seeds_to_resolve'), 'd')} |")
     speed = result["speed"]
     lines += ["", "### Speed", ""]
     if speed is None:
@@ -181,7 +197,9 @@ def build(results: Path | None = None) -> tuple[str, dict]:
                      f"`{speed['command']}`).")
     lines += ["", "Each score is a run's mean final deterministic return over 10 episodes. \"Shared seeds\": the "
               "zoo-side goal compares the means of the seeds both sides ran; the Mann-Whitney p (exact, "
-              "two-sided) uses every seed of both sides. Published figures are MuJoCo v3 runs (a guide only)."]
+              "two-sided) uses every seed of both sides, and so does \"seeds to resolve\": the seeds per side a "
+              "two-sided test at 5% needs to detect, 80% of the time, a difference of means this large at these "
+              "spreads. Published figures are MuJoCo v3 runs (a guide only)."]
     return "\n".join(lines), result
 
 

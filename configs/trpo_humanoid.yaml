@@ -4,11 +4,12 @@ env:
   # Humanoid's own settings (issue 14's per-task rule; BENCHMARKS.md section 4, sessions 20-21):
   # reward scaling and sb3-contrib's trust region, a KL per action dimension (max_kl 0.01 and
   # cg_damping 0.1 per dimension: 0.17 and 1.7 on Humanoid's 17, summed). 1M frames, 10 final
-  # deterministic episodes, seeds 0-4, this file (benchmarks/learning.py --tag 1M_final_humanoid):
-  # 935, 806, 737, 958, 923 (mean 872, above the published 810) against base.yaml's 662, 558, 369,
-  # 669, 574 (566); sb3-contrib with the zoo's hyperparameters, 1285, 604, 694, 1059, 1873 (1103),
-  # is still ahead. Neither change alone: seed 0 gives 631 (KL per dimension) and 486 (reward
-  # scaling) against 662 (benchmarks/trpo_ablation.py). Not generic: the KL per dimension costs
+  # deterministic episodes, this file (benchmarks/learning.py --tag 1M_final_humanoid): seeds 0-4
+  # 935, 806, 737, 958, 923 (mean 872) against base.yaml's 662, 558, 369, 669, 574 (566); seeds 5-7
+  # (session 23) 520, 671, 568, so 765 on 8 seeds, under the published 810. sb3-contrib with the
+  # zoo's hyperparameters, seeds 0-7, 1042, is ahead (Mann-Whitney p 0.13; benchmarks/trpo_goals.py).
+  # Neither change alone: seed 0 gives 631 (KL per dimension) and 486 (reward scaling) against 662
+  # (benchmarks/trpo_ablation.py). Not generic: the KL per dimension costs
   # Ant-v5 at 100k (median 8 against 84) and Walker2d-v5 at 1M (mean 3633 against 3940).
   normalize_reward: true
 trpo:

@@ -61,6 +61,8 @@ def test_each_goal_is_judged_on_the_runs_it_names(tmp_path):
     # exact two-sided U test of (100, 200, 600, 700) against (150, 250, 550, 5000): U = 7 of 16, and
     # 31 of the C(8, 4) = 70 orderings give U <= 7, so p = 2 * 31 / 70
     assert hopper["mann_whitney_p"] == pytest.approx(62 / 70, abs=1e-9)
+    assert hopper["seeds_to_resolve"] == trpo_goals.seeds_to_resolve([100.0, 200.0, 600.0, 700.0],
+                                                                     [150.0, 250.0, 550.0, 5000.0])
     assert result["speed"]["file"] == "throughput_a.json" and not result["speed"]["met"]  # newest with sb3
     assert "| Reacher-v5 | 0,1,2 | -20.0 | -30.0 | 1.50† | yes |" in text
     assert "| Ant-v5 | trpo_ant.yaml (trpo_ablation/1M/std-0.5_Ant-v5) | 100, 200, 600, 700 | 400 (400) |" in text
@@ -69,6 +71,14 @@ def test_each_goal_is_judged_on_the_runs_it_names(tmp_path):
 def test_mann_whitney_p_is_exact_and_needs_two_runs_a_side():
     assert trpo_goals.mann_whitney_p([1.0, 2.0, 3.0], [4.0, 5.0, 6.0]) == pytest.approx(0.1)  # 2 of C(6,3) = 20
     assert trpo_goals.mann_whitney_p([1.0], [4.0, 5.0]) is None
+
+
+def test_seeds_to_resolve_is_the_normal_approximation_of_a_two_sided_test():
+    # variances 4 and 4, difference 1: n = 2 (1.95996 + 0.84162)^2 * 4 / 1 = 62.8
+    assert trpo_goals.seeds_to_resolve([0.0, 2.0, 4.0], [1.0, 3.0, 5.0]) == 63
+    assert trpo_goals.seeds_to_resolve([0.0, 1.0], [100.0, 101.0]) == 2  # never fewer than a test can use
+    assert trpo_goals.seeds_to_resolve([0.0, 2.0], [1.0, 1.0]) is None  # equal means
+    assert trpo_goals.seeds_to_resolve([0.0], [1.0, 2.0]) is None
 
 
 def test_the_command_writes_the_table_and_its_numbers(tmp_path, monkeypatch):
