@@ -61,7 +61,7 @@ OURS_1M: dict[str, tuple[str, str, str, str]] = {
 }
 
 
-def ours_1m(task: str, results: Path = RESULTS) -> dict[int, float]:
+def ours_1m(task: str, results: Path) -> dict[int, float]:
     """Seed -> final deterministic return of ``task``'s shipped-config runs (:data:`OURS_1M`)."""
     folder, tag, stem, _ = OURS_1M[task]
     out = {}
@@ -70,7 +70,7 @@ def ours_1m(task: str, results: Path = RESULTS) -> dict[int, float]:
     return out
 
 
-def peer_runs(tag: str, side: str, results: Path = RESULTS) -> dict[str, dict[int, float]]:
+def peer_runs(tag: str, side: str, results: Path) -> dict[str, dict[int, float]]:
     """Task -> seed -> final return of peers.py's ``side`` runs under ``tag``."""
     out: dict[str, dict[int, float]] = {}
     for r in peers.load_results(results / "peers" / tag):
@@ -101,7 +101,7 @@ def seeds_to_resolve(a: list[float], b: list[float], alpha: float = 0.05, power:
     return max(2, math.ceil(2 * (z(1 - alpha / 2) + z(power)) ** 2 * var / diff ** 2))
 
 
-def goal_100k(results: Path = RESULTS) -> dict:
+def goal_100k(results: Path) -> dict:
     ours, sb3 = peer_runs("100k", "ours", results), peer_runs("100k", "sb3", results)
     rows = {}
     for task in peers.TASKS:
@@ -115,7 +115,7 @@ def goal_100k(results: Path = RESULTS) -> dict:
     return rows
 
 
-def goal_1m(results: Path = RESULTS) -> dict:
+def goal_1m(results: Path) -> dict:
     zoo = peer_runs("1M", "sb3_zoo", results)
     rows = {}
     for task in OURS_1M:
@@ -140,7 +140,7 @@ def goal_1m(results: Path = RESULTS) -> dict:
     return rows
 
 
-def goal_speed(results: Path = RESULTS) -> dict | None:
+def goal_speed(results: Path) -> dict | None:
     """The newest throughput.py record with sb3-contrib measured beside ours."""
     best = None
     for path in sorted(results.glob("throughput_*.json")):
@@ -204,8 +204,7 @@ def build(results: Path | None = None) -> tuple[str, dict]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    return dual_final.table_main(__doc__, lambda: build(),
-                                 lambda result: not result["1M"] and not result["100k"], argv)
+    return dual_final.table_main(__doc__, build, lambda result: not result["1M"] and not result["100k"], argv)
 
 
 if __name__ == "__main__":
