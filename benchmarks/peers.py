@@ -232,8 +232,12 @@ def _evaluate_sb3(model, task: str, seed: int, obs_rms_normalize=None, episodes:
     return {"returns": returns, "lengths": lengths}
 
 
-def run_sb3(side: str, task: str, seed: int, frames: int, overrides: dict | None = None) -> dict:
-    """Train sb3-contrib TRPO (defaults or the zoo's) for exactly ``frames`` and evaluate it."""
+def run_sb3(side: str, task: str, seed: int, frames: int, overrides: dict | None = None,
+            log_dir: Path | None = None) -> dict:
+    """Train sb3-contrib TRPO (defaults or the zoo's) for exactly ``frames`` and evaluate it.
+
+    ``log_dir``: where sb3's logger writes its per-iteration ``progress.csv`` (none by default);
+    ``benchmarks/trpo_dynamics.py`` reads it."""
     import torch
     from sb3_contrib import TRPO
     from stable_baselines3.common.env_util import make_vec_env
@@ -249,6 +253,10 @@ def run_sb3(side: str, task: str, seed: int, frames: int, overrides: dict | None
     if hp["normalize"]:
         venv = VecNormalize(venv, gamma=hp.get("gamma", 0.99))  # the zoo: normalize_kwargs gamma = algo's
     model = TRPO(hp["policy"], venv, seed=seed, verbose=0, device="cpu", **kwargs)
+    if log_dir is not None:
+        from stable_baselines3.common.logger import configure
+
+        model.set_logger(configure(str(log_dir), ["csv"]))
     t1 = time.perf_counter()
     model.learn(total_timesteps=frames)
     train_time = time.perf_counter() - t1

@@ -1,0 +1,234 @@
+#!/usr/bin/env python
+"""Our TRPO and sb3-contrib's, update by update, on one task and seed (issue 14).
+
+    python benchmarks/trpo_dynamics.py                        # Humanoid-v5, seed 3, 301,056 frames
+    python benchmarks/trpo_dynamics.py --task Hopper-v5 --seed 0 --frames 100352
+    python benchmarks/trpo_dynamics.py --table                # only (re)write the tables
+
+The 1M comparison (``benchmarks/trpo_goals.py``) asks whether our TRPO reaches sb3-contrib's final
+return with rl-baselines3-zoo's hyperparameters; with 3-8 seeds a side it cannot tell an
+implementation difference from seed noise. This benchmark asks the narrower question directly:
+given the same hyperparameters, do the two implementations take the same kind of steps? It trains
+sb3-contrib's TRPO with the zoo's hyperparameters for the task (``peers.ZOO``, through
+``peers.run_sb3``, whose logger writes sb3's ``progress.csv``) and ours with the same
+hyperparameters translated to our keys (:func:`ours_overrides`: the trust region measured per
+action dimension as sb3-contrib measures it, ``trpo.kl_per_action_dim``), same seed, same frames,
+and sets their per-update diagnostics side by side:
+
+* ``kl``: the realised mean KL per action dimension of the accepted step (ours KL(π_old‖π_new),
+  sb3-contrib KL(π_new‖π_old); equal to second order), 0 for a rejected step on both sides;
+* ``std``: the policy's mean standard deviation after the update;
+* ``accepted``: whether the line search accepted a step;
+* ``explained_variance``: of the critic's predictions before its fit, on the batch's value targets;
+* ``train_return``: ours, the mean return of the episodes that ended in the batch; sb3-contrib,
+  its Monitor's ``ep_rew_mean`` (the last 100 episodes), so this one is smoother on sb3's side.
+
+Both finish with 10 deterministic evaluation episodes (peers.py's protocol). sb3-contrib logs an
+update's statistics only at the next rollout, so its last update has none and it has one row fewer.
+One JSON per (task, seed, frames) under ``benchmarks/results/trpo_dynamics/``, written when both
+sides have run (a rerun skips it); ``table.md`` there sets each run's diagnostics side by side at
+ten evenly spaced updates, with the medians over all updates.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime as _dt
+import inspect
+import json
+import math
+import statistics
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import peers  # noqa: E402
+
+RESULTS = ROOT / "benchmarks" / "results" / "trpo_dynamics"
+RUNS = ROOT / "runs" / "trpo_dynamics"
+SERIES = ("kl", "std", "accepted", "explained_variance", "train_return")
+
+
+def sb3_trpo_defaults() -> dict:
+    """sb3-contrib TRPO's constructor defaults (read from its signature, not restated here)."""
+    from sb3_contrib import TRPO
+
+    return {name: p.default for name, p in inspect.signature(TRPO.__init__).parameters.items()
+            if p.default is not inspect.Parameter.empty}
+
+
+def ours_overrides(hp: dict, defaults: dict) -> list[str]:
+    """Our ``scripts/train.py`` overrides (on configs/base.yaml) for sb3-contrib hyperparameters ``hp``.
+
+    Every setting that both implementations have: the batch (``n_envs`` segments of ``n_steps``),
+    GAE, the critic's fit (``n_critic_updates`` epochs of minibatches of ``batch_size`` at
+    ``learning_rate``), the trust region (``target_kl`` and ``cg_damping`` per action dimension,
+    ``cg_max_steps``, the line search) and VecNormalize's observation and reward normalisation.
+    The network (64 x 64 tanh, log std 0, orthogonal initialisation) is already alike.
+    """
+    get = {**defaults, **hp}.__getitem__
+    unsupported = [k for k in ("sub_sampling_factor",) if get(k) != 1] + \
+                  [k for k in ("use_sde",) if get(k)] + \
+                  [k for k in ("normalize_advantage",) if not get(k)]
+    if unsupported:
+        raise ValueError(f"no translation to our keys for {', '.join(unsupported)}")
+    n_envs, n_steps = int(get("n_envs")), int(get("n_steps"))
+    normalize = bool(get("normalize"))
+    return [
+        f"env.num_envs={n_envs}", f"collector.frames_per_batch={n_envs * n_steps}",
+        f"env.normalize_obs={str(normalize).lower()}", f"env.normalize_reward={str(normalize).lower()}",
+        f"value.gamma={get('gamma')}", f"value.lmbda={get('gae_lambda')}", f"value.lr={get('learning_rate')}",
+        f"value.epochs={int(get('n_critic_updates'))}", f"value.minibatch_size={int(get('batch_size'))}",
+        "trpo.kl_per_action_dim=true", f"trpo.max_kl={get('target_kl')}", f"trpo.cg_damping={get('cg_damping')}",
+        f"trpo.cg_iters={int(get('cg_max_steps'))}", f"trpo.backtrack_coef={get('line_search_shrinking_factor')}",
+        f"trpo.max_backtracks={int(get('line_search_max_iter'))}",
+    ]
+
+
+def _float(x: str) -> float:
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def read_sb3_progress(path: Path) -> list[dict]:
+    """Per-update rows of sb3's ``progress.csv``, update n's statistics with rollout n's return.
+
+    sb3 logs after each rollout: the row of rollout k (``time/iterations`` = k) holds the train
+    statistics of update k - 1 (``train/n_updates``) and ``ep_rew_mean`` after rollout k.
+    """
+    rows = list(csv.DictReader(path.open()))
+    ep_rew = {int(r["time/iterations"]): _float(r["rollout/ep_rew_mean"]) for r in rows}
+    out = []
+    for r in rows:
+        n = _float(r.get("train/n_updates", ""))
+        if math.isnan(n):
+            continue
+        n = int(n)
+        batch = int(r["time/total_timesteps"]) // int(r["time/iterations"])
+        out.append({"update": n, "frames": n * batch,
+                    "kl": _float(r["train/kl_divergence_loss"]), "std": _float(r["train/std"]),
+                    "accepted": _float(r["train/is_line_search_success"]),
+                    "explained_variance": _float(r["train/explained_variance"]),
+                    "train_return": ep_rew.get(n, math.nan)})
+    return out
+
+
+def read_ours_metrics(path: Path) -> list[dict]:
+    """Per-update rows of our ``metrics.csv`` (``kl`` per action dimension under kl_per_action_dim)."""
+    return [{"update": int(r["iteration"]), "frames": int(r["frames"]), "kl": _float(r["kl"]),
+             "std": _float(r["policy_std"]), "accepted": _float(r["accepted"]),
+             "explained_variance": _float(r["explained_variance"]), "train_return": _float(r["train_return"])}
+            for r in csv.DictReader(path.open())]
+
+
+def result_path(results: Path, task: str, seed: int, frames: int) -> Path:
+    return results / f"{task}_s{seed}_{frames}.json"
+
+
+def run(task: str, seed: int, frames: int, results: Path = RESULTS, runs: Path = RUNS,
+        sb3_set: dict | None = None, log=print) -> dict:
+    """Both sides on (task, seed, frames); the record is written to ``results`` and returned."""
+    out = result_path(results, task, seed, frames)
+    if out.exists():
+        log(f"[dynamics] {out.name} exists, skipped")
+        return json.loads(out.read_text())
+    hp = peers.sb3_hyperparameters("sb3_zoo", task, sb3_set)
+    if hp is None:
+        raise ValueError(f"the zoo has no hyperparameters for {task} (peers.ZOO: {', '.join(peers.ZOO)})")
+    overrides = ours_overrides(hp, sb3_trpo_defaults())
+    batch = peers.sb3_batch(hp)
+    if frames % batch:
+        raise ValueError(f"frames {frames} is not a multiple of the batch {batch} (both sides train whole batches)")
+    run_dir = runs / f"{task}_s{seed}_{frames}"
+    log(f"[dynamics] ours: {task} seed {seed}, {frames} frames, {' '.join(overrides)}")
+    ours = peers.run_ours(task, seed, frames, run_dir, overrides)
+    ours_rows = read_ours_metrics(run_dir / "metrics.csv")
+    log(f"[dynamics] sb3-contrib (zoo): {task} seed {seed}")
+    with tempfile.TemporaryDirectory() as tmp:
+        sb3 = peers.run_sb3("sb3_zoo", task, seed, frames, sb3_set, log_dir=Path(tmp))
+        sb3_rows = read_sb3_progress(Path(tmp) / "progress.csv")
+    record = {
+        "task": task, "seed": seed, "frames": frames,
+        "date": _dt.datetime.now().isoformat(timespec="seconds"),
+        "command": "benchmarks/trpo_dynamics.py " + " ".join(sys.argv[1:]),
+        "machine": peers.machine(),
+        "sb3_hyperparameters": sb3["hyperparameters"], "ours_overrides": overrides,
+        "ours": {k: ours[k] for k in ("frames", "eval_returns", "eval_return_mean", "train_wall_time_s", "fps")},
+        "sb3": {k: sb3[k] for k in ("frames", "eval_returns", "eval_return_mean", "train_wall_time_s", "fps")},
+        "ours_updates": ours_rows, "sb3_updates": sb3_rows,
+    }
+    results.mkdir(parents=True, exist_ok=True)
+    peers.write_json(out, record)
+    log(f"[dynamics] wrote {out}")
+    return record
+
+
+def _median(values) -> float:
+    values = [v for v in values if not math.isnan(v)]
+    return statistics.median(values) if values else math.nan
+
+
+def table(record: dict, rows: int = 10) -> str:
+    """One run's diagnostics side by side at ``rows`` evenly spaced updates, then their medians."""
+    ours = {r["update"]: r for r in record["ours_updates"]}
+    sb3 = {r["update"]: r for r in record["sb3_updates"]}
+    shared = sorted(set(ours) & set(sb3))
+    if not shared:
+        raise ValueError(f"{record['task']} s{record['seed']}: no update logged on both sides")
+    picks = sorted({shared[min(len(shared) - 1, round(i * (len(shared) - 1) / (rows - 1)))] for i in range(rows)})
+    head = "| update | frames | " + " | ".join(f"{s} ours | {s} sb3" for s in SERIES) + " |"
+    lines = [f"#### {record['task']}, seed {record['seed']}, {record['frames']:,} frames ({record['date'][:10]})", "",
+             head, "|" + " --- |" * (2 + 2 * len(SERIES))]
+
+    def cells(a: dict, b: dict) -> str:
+        fmt = {"kl": "{:.4f}", "std": "{:.3f}", "accepted": "{:.0f}", "explained_variance": "{:.2f}",
+               "train_return": "{:.0f}"}
+        return " | ".join(f"{fmt[s].format(a[s])} | {fmt[s].format(b[s])}" for s in SERIES)
+
+    for u in picks:
+        lines.append(f"| {u} | {ours[u]['frames']:,} | {cells(ours[u], sb3[u])} |")
+    med = {side: {s: _median([rows_[u][s] for u in shared]) for s in SERIES} for side, rows_ in (("o", ours), ("s", sb3))}
+    lines.append(f"| median, updates {shared[0]}-{shared[-1]} | | {cells(med['o'], med['s'])} |")
+    lines += ["", f"Final deterministic return (10 episodes): ours {record['ours']['eval_return_mean']:.0f}, "
+                  f"sb3-contrib {record['sb3']['eval_return_mean']:.0f}. Ours ran `{' '.join(record['ours_overrides'])}` "
+                  "on configs/base.yaml.", ""]
+    return "\n".join(lines)
+
+
+def write_tables(results: Path = RESULTS) -> str:
+    records = [json.loads(p.read_text()) for p in sorted(results.glob("*.json"))]
+    text = "\n".join(table(r) for r in records)
+    if records:
+        (results / "table.md").write_text(text)
+    return text
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    p.add_argument("--task", default="Humanoid-v5", choices=sorted(peers.ZOO))
+    p.add_argument("--seed", type=int, default=3)
+    p.add_argument("--frames", type=int, default=147 * 2048, help="a multiple of the zoo's 2048-frame batch")
+    p.add_argument("--sb3-set", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="override the zoo's hyperparameters (both sides follow)")
+    p.add_argument("--results-dir", type=Path, default=RESULTS)
+    p.add_argument("--runs-dir", type=Path, default=RUNS)
+    p.add_argument("--table", action="store_true", help="only (re)write the tables")
+    args = p.parse_args(argv)
+    if not args.table:
+        try:
+            run(args.task, args.seed, args.frames, args.results_dir, args.runs_dir, peers.parse_sets(args.sb3_set),
+                log=lambda s: print(s, flush=True))
+        except ValueError as err:
+            p.error(str(err))
+    print(write_tables(args.results_dir))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
