@@ -20,8 +20,9 @@ and sets their per-update diagnostics side by side:
 * ``std``: the policy's mean standard deviation after the update;
 * ``accepted``: whether the line search accepted a step;
 * ``explained_variance``: of the critic's predictions before its fit, on the batch's value targets;
-* ``train_return``: ours, the mean return of the episodes that ended in the batch; sb3-contrib,
-  its Monitor's ``ep_rew_mean`` (the last 100 episodes), so this one is smoother on sb3's side.
+* ``train_return``: the mean training-episode return of the last 100 episodes (raw extrinsic
+  reward): sb3-contrib's Monitor ``ep_rew_mean``; ours from each batch's mean and count
+  (:func:`last_episodes_mean`).
 
 Both finish with 10 deterministic evaluation episodes (peers.py's protocol). sb3-contrib logs an
 update's statistics only at the next rollout, so its last update has none and it has one row fewer.
@@ -119,11 +120,41 @@ def read_sb3_progress(path: Path) -> list[dict]:
 
 
 def read_ours_metrics(path: Path) -> list[dict]:
-    """Per-update rows of our ``metrics.csv`` (``kl`` per action dimension under kl_per_action_dim)."""
-    return [{"update": int(r["iteration"]), "frames": int(r["frames"]), "kl": _float(r["kl"]),
+    """Per-update rows of our ``metrics.csv`` (``kl`` per action dimension under kl_per_action_dim).
+
+    ``train_return`` is the mean return of the episodes that ended in the batch (``train_episodes``
+    of them); ``train_return_100`` is :func:`last_episodes_mean` of those, sb3's ``ep_rew_mean``.
+    """
+    rows = [{"update": int(r["iteration"]), "frames": int(r["frames"]), "kl": _float(r["kl"]),
              "std": _float(r["policy_std"]), "accepted": _float(r["accepted"]),
-             "explained_variance": _float(r["explained_variance"]), "train_return": _float(r["train_return"])}
+             "explained_variance": _float(r["explained_variance"]), "train_return": _float(r["train_return"]),
+             "train_episodes": int(_float(r["train_episodes"]) if r["train_episodes"] else 0)}
             for r in csv.DictReader(path.open())]
+    means = last_episodes_mean([r["train_return"] for r in rows], [r["train_episodes"] for r in rows])
+    for r, m in zip(rows, means):
+        r["train_return_100"] = m
+    return rows
+
+
+def last_episodes_mean(batch_means: list[float], counts: list[int], window: int = 100) -> list[float]:
+    """After each batch, the mean return of the last ``window`` episodes (fewer at the start).
+
+    sb3's ``ep_rew_mean`` is the mean over a 100-episode buffer. Ours logs each batch's mean and
+    count, so the window is filled from the newest batches back, the oldest batch in it counted
+    for the episodes it still contributes (at its batch mean).
+    """
+    out = []
+    for end in range(len(batch_means)):
+        total, n = 0.0, 0
+        for i in range(end, -1, -1):
+            if counts[i] <= 0 or math.isnan(batch_means[i]):
+                continue
+            take = min(counts[i], window - n)
+            total, n = total + take * batch_means[i], n + take
+            if n == window:
+                break
+        out.append(total / n if n else math.nan)
+    return out
 
 
 def result_path(results: Path, task: str, seed: int, frames: int) -> Path:
@@ -155,7 +186,7 @@ def run(task: str, seed: int, frames: int, results: Path = RESULTS, runs: Path =
     record = {
         "task": task, "seed": seed, "frames": frames,
         "date": _dt.datetime.now().isoformat(timespec="seconds"),
-        "command": "benchmarks/trpo_dynamics.py " + " ".join(sys.argv[1:]),
+        "command": " ".join(["benchmarks/trpo_dynamics.py", *sys.argv[1:]]),
         "machine": peers.machine(),
         "sb3_hyperparameters": sb3["hyperparameters"], "ours_overrides": overrides,
         "ours": {k: ours[k] for k in ("frames", "eval_returns", "eval_return_mean", "train_wall_time_s", "fps")},
@@ -175,7 +206,8 @@ def _median(values) -> float:
 
 def table(record: dict, rows: int = 10) -> str:
     """One run's diagnostics side by side at ``rows`` evenly spaced updates, then their medians."""
-    ours = {r["update"]: r for r in record["ours_updates"]}
+    # ours' train return as sb3 logs its own: the mean of the last 100 episodes
+    ours = {r["update"]: {**r, "train_return": r["train_return_100"]} for r in record["ours_updates"]}
     sb3 = {r["update"]: r for r in record["sb3_updates"]}
     shared = sorted(set(ours) & set(sb3))
     if not shared:

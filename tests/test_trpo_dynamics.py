@@ -3,6 +3,7 @@ per-update diagnostics are read in the same units and aligned on the same update
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -63,6 +64,13 @@ def test_sb3_progress_rows_align_on_the_update(tmp_path):
     assert rows[0]["kl"] == 0.005 and rows[1]["accepted"] == 0.0 and rows[1]["explained_variance"] == 0.5
 
 
+def test_last_100_episodes_from_batch_means():
+    # sb3's ep_rew_mean is a 100-episode buffer; ours is rebuilt from batch means and counts
+    means = trpo_dynamics.last_episodes_mean([10.0, float("nan"), 20.0, 30.0], [60, 0, 60, 60])
+    assert means == [10.0, 10.0, (60 * 20 + 40 * 10) / 100, (60 * 30 + 40 * 20) / 100]
+    assert math.isnan(trpo_dynamics.last_episodes_mean([5.0], [0])[0])  # no episode yet
+
+
 def test_both_sides_side_by_side_on_hopper(tmp_path):
     results, runs = tmp_path / "results", tmp_path / "runs"
     args = [sys.executable, str(ROOT / "benchmarks" / "trpo_dynamics.py"), "--task", "Hopper-v5", "--seed", "0",
@@ -75,6 +83,8 @@ def test_both_sides_side_by_side_on_hopper(tmp_path):
     assert record["ours"]["frames"] == record["sb3"]["frames"] == 6144
     ours, sb3 = record["ours_updates"], record["sb3_updates"]
     assert [r["update"] for r in ours] == [1, 2, 3] and [r["update"] for r in sb3] == [1, 2]
+    # every Hopper episode of a random policy ends within a batch: each side counts some
+    assert all(r["train_episodes"] > 0 and r["train_return_100"] > 0 for r in ours)
     for rows in (ours, sb3):
         for r in rows:
             # the realised KL per action dimension, inside sb3-contrib's trust region 0.01
