@@ -34,13 +34,30 @@ def _sweep(out: Path, grid: list[str]) -> subprocess.CompletedProcess:
                           env=ENV, capture_output=True, text=True, timeout=600)
 
 
+def _foreign(pid: str, procs: dict[str, tuple[str, str]]) -> bool:
+    """Whether a process belongs to another Python installation's Ray (a benchmark running beside
+    the tests from another checkout): the nearest of it and its ancestors whose command names a
+    Python path decides; ``ray::`` workers name none, so their raylet does. Orphans count as ours."""
+    for _ in range(16):
+        if pid not in procs:
+            return False
+        ppid, args = procs[pid]
+        if "/site-packages/" in args or "/bin/python" in args:
+            return sys.prefix not in args
+        pid = ppid
+    return False
+
+
 def _ray_processes(wait: float = 10.0) -> list[str]:
-    """Ray processes still alive (zombies awaiting their reaper excluded), after up to ``wait`` s."""
+    """This installation's Ray processes still alive (zombies awaiting their reaper excluded),
+    after up to ``wait`` s."""
     deadline = time.time() + wait
     while True:
-        ps = subprocess.run(["ps", "-eo", "pid,stat,args"], capture_output=True, text=True).stdout.splitlines()
-        alive = [p for p in ps if re.search(r"raylet|gcs_server|ray::|default_worker\.py", p)
-                 and "<defunct>" not in p and not re.match(r"\s*\d+\s+Z", p)]
+        ps = subprocess.run(["ps", "-eo", "pid,ppid,stat,args"], capture_output=True, text=True).stdout.splitlines()
+        procs = {f[0]: (f[1], f[3] if len(f) > 3 else "") for f in (line.split(None, 3) for line in ps[1:])}
+        alive = [p for p in ps[1:] if re.search(r"raylet|gcs_server|ray::|default_worker\.py", p)
+                 and "<defunct>" not in p and not re.match(r"\s*\d+\s+\d+\s+Z", p)
+                 and not _foreign(p.split()[0], procs)]
         if not alive or time.time() > deadline:
             return alive
         time.sleep(0.5)
