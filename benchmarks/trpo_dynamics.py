@@ -71,9 +71,9 @@ def ours_overrides(hp: dict, defaults: dict) -> list[str]:
     The network (64 x 64 tanh, log std 0, orthogonal initialisation) is already alike.
     """
     get = {**defaults, **hp}.__getitem__
-    unsupported = [k for k in ("sub_sampling_factor",) if get(k) != 1] + \
-                  [k for k in ("use_sde",) if get(k)] + \
-                  [k for k in ("normalize_advantage",) if not get(k)]
+    unsupported = [k for k, ok in (("sub_sampling_factor", get("sub_sampling_factor") == 1),
+                                   ("use_sde", not get("use_sde")),
+                                   ("normalize_advantage", get("normalize_advantage"))) if not ok]
     if unsupported:
         raise ValueError(f"no translation to our keys for {', '.join(unsupported)}")
     n_envs, n_steps = int(get("n_envs")), int(get("n_steps"))
@@ -204,15 +204,15 @@ def _median(values) -> float:
     return statistics.median(values) if values else math.nan
 
 
-def table(record: dict, rows: int = 10) -> str:
-    """One run's diagnostics side by side at ``rows`` evenly spaced updates, then their medians."""
+def table(record: dict, n_rows: int = 10) -> str:
+    """One run's diagnostics side by side at ``n_rows`` evenly spaced updates, then their medians."""
     # ours' train return as sb3 logs its own: the mean of the last 100 episodes
     ours = {r["update"]: {**r, "train_return": r["train_return_100"]} for r in record["ours_updates"]}
     sb3 = {r["update"]: r for r in record["sb3_updates"]}
     shared = sorted(set(ours) & set(sb3))
     if not shared:
         raise ValueError(f"{record['task']} s{record['seed']}: no update logged on both sides")
-    picks = sorted({shared[min(len(shared) - 1, round(i * (len(shared) - 1) / (rows - 1)))] for i in range(rows)})
+    picks = sorted({shared[round(i * (len(shared) - 1) / (n_rows - 1))] for i in range(n_rows)})
     head = "| update | frames | " + " | ".join(f"{s} ours | {s} sb3" for s in SERIES) + " |"
     lines = [f"#### {record['task']}, seed {record['seed']}, {record['frames']:,} frames ({record['date'][:10]})", "",
              head, "|" + " --- |" * (2 + 2 * len(SERIES))]
@@ -224,7 +224,8 @@ def table(record: dict, rows: int = 10) -> str:
 
     for u in picks:
         lines.append(f"| {u} | {ours[u]['frames']:,} | {cells(ours[u], sb3[u])} |")
-    med = {side: {s: _median([rows_[u][s] for u in shared]) for s in SERIES} for side, rows_ in (("o", ours), ("s", sb3))}
+    med = {side: {s: _median([by_update[u][s] for u in shared]) for s in SERIES}
+           for side, by_update in (("o", ours), ("s", sb3))}
     lines.append(f"| median, updates {shared[0]}-{shared[-1]} | | {cells(med['o'], med['s'])} |")
     lines += ["", f"Final deterministic return (10 episodes): ours {record['ours']['eval_return_mean']:.0f}, "
                   f"sb3-contrib {record['sb3']['eval_return_mean']:.0f}. Ours ran `{' '.join(record['ours_overrides'])}` "
