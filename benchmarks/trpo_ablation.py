@@ -111,6 +111,11 @@ CANDIDATES_1M.update({
     f"sb3kl17-{name}": (_SB3KL[17] + _ZOO[name][0], f"sb3kl17 + {_ZOO[name][1]}")
     for name in ("critic20x128", "rscale", "batch2x1024", "cg25")
 })
+# Hopper-v5: trpo_hopper.yaml's critic fit with reward scaling, the zoo's two Hopper gains together
+# (session 11: rscale alone 3614, 3316, 3190 on seeds 0-2 against base's 2187, 2478, 3628; the file's
+# critic fit alone 3609, 3616, 1652, 2366, 3451 on seeds 0-4). Session 25's Hopper screen.
+CANDIDATES_1M["critic20x128-rscale"] = (_ZOO["critic20x128"][0] + _ZOO["rscale"][0],
+                                        "Hopper's shipped critic fit + reward scaling (trpo_hopper.yaml + rscale)")
 # HalfCheetah's and Ant's shipped configs start from std 0.61 (trpo_halfcheetah.yaml, trpo_ant.yaml):
 # the per-dimension trust region on top of it.
 CANDIDATES_1M.update({
