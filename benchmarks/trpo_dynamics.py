@@ -224,9 +224,15 @@ def table(record: dict, n_rows: int = 10) -> str:
 
     for u in picks:
         lines.append(f"| {u} | {ours[u]['frames']:,} | {cells(ours[u], sb3[u])} |")
-    med = {side: {s: _median([by_update[u][s] for u in shared]) for s in SERIES}
-           for side, by_update in (("o", ours), ("s", sb3))}
-    lines.append(f"| median, updates {shared[0]}-{shared[-1]} | | {cells(med['o'], med['s'])} |")
+    # the whole run, then (from 30 shared updates on) its thirds: a late divergence shows in the last
+    spans = [shared]
+    if len(shared) >= 30:
+        k = len(shared) // 3
+        spans += [shared[:k], shared[k:2 * k], shared[2 * k:]]
+    for span in spans:
+        med = {side: {s: _median([by_update[u][s] for u in span]) for s in SERIES}
+               for side, by_update in (("o", ours), ("s", sb3))}
+        lines.append(f"| median, updates {span[0]}-{span[-1]} | | {cells(med['o'], med['s'])} |")
     lines += ["", f"Final deterministic return (10 episodes): ours {record['ours']['eval_return_mean']:.0f}, "
                   f"sb3-contrib {record['sb3']['eval_return_mean']:.0f}. Ours ran `{' '.join(record['ours_overrides'])}` "
                   "on configs/base.yaml.", ""]

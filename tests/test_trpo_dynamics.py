@@ -71,6 +71,27 @@ def test_last_100_episodes_from_batch_means():
     assert math.isnan(trpo_dynamics.last_episodes_mean([5.0], [0])[0])  # no episode yet
 
 
+def test_table_splits_a_long_run_into_thirds():
+    # 31 shared updates: the whole run, then updates 1-10, 11-20 and 21-31, each a median per side
+    def row(u, side_kl):
+        return {"update": u, "frames": 2048 * u, "kl": side_kl * u, "std": 1.0, "accepted": 1.0,
+                "explained_variance": 0.5, "train_return": float(u), "train_return_100": float(u)}
+
+    record = {"task": "Humanoid-v5", "seed": 0, "frames": 31 * 2048, "date": "2026-12-20T07:00:00",
+              "ours_updates": [row(u, 0.001) for u in range(1, 32)],
+              "sb3_updates": [row(u, 0.002) for u in range(1, 33)],  # one more: not shared, not read
+              "ours": {"eval_return_mean": 1.0}, "sb3": {"eval_return_mean": 2.0}, "ours_overrides": []}
+    lines = trpo_dynamics.table(record).splitlines()
+    spans = {line.split("|")[1].strip(): line for line in lines if "| median, updates" in line}
+    assert list(spans) == ["median, updates 1-31", "median, updates 1-10", "median, updates 11-20",
+                           "median, updates 21-31"]
+    cells = [c.strip() for c in spans["median, updates 21-31"].split("|")[3:-1]]
+    assert cells[:2] == ["0.0260", "0.0520"]  # kl: the median of updates 21-31 is update 26's
+    assert cells[-2:] == ["26", "26"]
+    short = dict(record, ours_updates=record["ours_updates"][:29])
+    assert sum("| median, updates" in line for line in trpo_dynamics.table(short).splitlines()) == 1
+
+
 def test_both_sides_side_by_side_on_hopper(tmp_path):
     results, runs = tmp_path / "results", tmp_path / "runs"
     args = [sys.executable, str(ROOT / "benchmarks" / "trpo_dynamics.py"), "--task", "Hopper-v5", "--seed", "0",
