@@ -28,7 +28,8 @@ Both finish with 10 deterministic evaluation episodes (peers.py's protocol). sb3
 update's statistics only at the next rollout, so its last update has none and it has one row fewer.
 One JSON per (task, seed, frames) under ``benchmarks/results/trpo_dynamics/``, written when both
 sides have run (a rerun skips it); ``table.md`` there sets each run's diagnostics side by side at
-ten evenly spaced updates, with the medians over all updates.
+ten evenly spaced updates, with the medians over all updates and, from 30 shared updates on, over
+each third of the run (a late divergence shows in the last third).
 """
 from __future__ import annotations
 
