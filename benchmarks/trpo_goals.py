@@ -152,7 +152,26 @@ def goal_speed(results: Path) -> dict | None:
             best = {"file": path.name, "date": record["date"], "command": record.get("command"),
                     "ratio_train_trpo": float(ratios["train_trpo"]), "goal": GOAL_SPEED,
                     "met": float(ratios["train_trpo"]) >= GOAL_SPEED}
+            best.update(speed_ceiling(record.get("ratio_to_raw_gym")))
     return best
+
+
+def speed_ceiling(to_raw: dict | None) -> dict:
+    """What the speed goal asks of the simulator, from a throughput record's rates relative to the raw
+    simulator (``ratio_to_raw_gym``: one gymnasium env stepping random actions, nothing else).
+
+    2x sb3-contrib's end-to-end rate is ``GOAL_SPEED`` x sb3-contrib's share of the raw simulator's
+    steps/s. Training cannot step the simulator faster than the raw loop does, and it spends time on
+    the policy and the updates too, so a share of 1 or more is out of reach whatever our code does;
+    our collection share (no update at all) bounds what end-to-end training can reach.
+    Empty when the record has no such rates."""
+    if not to_raw or "sb3_trpo" not in to_raw:
+        return {}
+    out = {"sb3_share_of_raw": float(to_raw["sb3_trpo"]), "needed_share_of_raw": GOAL_SPEED * float(to_raw["sb3_trpo"])}
+    for key, name in (("train_trpo", "ours_share_of_raw"), ("collect", "collect_share_of_raw")):
+        if key in to_raw:
+            out[name] = float(to_raw[key])
+    return out
 
 
 def _f(x: float | None, spec: str = ".0f") -> str:
@@ -195,6 +214,13 @@ def build(results: Path | None = None) -> tuple[str, dict]:
         lines.append(f"End-to-end TRPO at {speed['ratio_train_trpo']:.2f}× sb3-contrib's frames/s (goal "
                      f"{speed['goal']:.0f}×, met: {_yes(speed['met'])}), `{speed['file']}` ({speed['date']}, "
                      f"`{speed['command']}`).")
+        if "needed_share_of_raw" in speed:
+            lines.append("")
+            lines.append(f"Against the raw simulator (one gymnasium env, random actions, the same run): sb3-contrib "
+                         f"trained at {speed['sb3_share_of_raw']:.2f} of its steps/s, so {speed['goal']:.0f}× needs "
+                         f"{speed['needed_share_of_raw']:.2f} of it end to end; ours trained at "
+                         f"{_f(speed.get('ours_share_of_raw'), '.2f')}, and collection alone, with no update, "
+                         f"ran at {_f(speed.get('collect_share_of_raw'), '.2f')}.")
     lines += ["", "Each score is a run's mean final deterministic return over 10 episodes. \"Shared seeds\": the "
               "zoo-side goal compares the means of the seeds both sides ran; the Mann-Whitney p (exact, "
               "two-sided) uses every seed of both sides, and so does \"seeds to resolve\": the seeds per side a "

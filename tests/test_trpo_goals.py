@@ -42,7 +42,9 @@ def _fake_results(tmp_path: Path) -> Path:
     _peer(res, "100k", "sb3", "Pusher-v5", 0, 1.0)  # no run of ours: no row
     for name, date, ratio in (("a", "2026-01-02", 1.5), ("b", "2026-01-03", None), ("c", "2026-01-01", 2.5)):
         _write(res / f"throughput_{name}.json", {"date": date, "command": name,
-                                                 "ratio_to_sb3_trpo": ratio and {"train_trpo": ratio}})
+                                                 "ratio_to_sb3_trpo": ratio and {"train_trpo": ratio},
+                                                 "ratio_to_raw_gym": {"sb3_trpo": 0.3, "train_trpo": 0.45,
+                                                                      "collect": 0.5}})
     return res
 
 
@@ -64,8 +66,17 @@ def test_each_goal_is_judged_on_the_runs_it_names(tmp_path):
     assert hopper["seeds_to_resolve"] == trpo_goals.seeds_to_resolve([100.0, 200.0, 600.0, 700.0],
                                                                      [150.0, 250.0, 550.0, 5000.0])
     assert result["speed"]["file"] == "throughput_a.json" and not result["speed"]["met"]  # newest with sb3
+    assert result["speed"]["needed_share_of_raw"] == pytest.approx(0.6)  # 2 x sb3-contrib's 0.3
+    assert "so 2× needs 0.60 of it end to end; ours trained at 0.45, and collection alone" in text
     assert "| Reacher-v5 | 0,1,2 | -20.0 | -30.0 | 1.50† | yes |" in text
     assert "| Ant-v5 | trpo_ant.yaml (trpo_ablation/1M/std-0.5_Ant-v5) | 100, 200, 600, 700 | 400 (400) |" in text
+
+
+def test_speed_ceiling_is_the_goal_times_sb3_contribs_share_of_the_raw_simulator():
+    ceiling = trpo_goals.speed_ceiling({"sb3_trpo": 0.41, "train_trpo": 0.44})
+    assert ceiling["needed_share_of_raw"] == pytest.approx(0.82) and ceiling["ours_share_of_raw"] == 0.44
+    assert "collect_share_of_raw" not in ceiling
+    assert trpo_goals.speed_ceiling(None) == {} and trpo_goals.speed_ceiling({"train_trpo": 0.4}) == {}
 
 
 def test_mann_whitney_p_is_exact_and_needs_two_runs_a_side():
