@@ -18,7 +18,7 @@ def test_a_lane_runs_its_queue_in_order_and_stops_at_stop(tmp_path):
     assert "END rc=1 false" in log and log.count("START") == 3 and log.rstrip().endswith("STOP")
 
 
-def test_sync_copies_only_new_or_changed_result_jsons(tmp_path):
+def test_sync_copies_only_new_or_later_changed_result_jsons(tmp_path):
     src, dst = tmp_path / "src" / "benchmarks" / "results", tmp_path / "dst" / "benchmarks" / "results"
     (src / "peers" / "1M").mkdir(parents=True)
     (dst / "peers" / "1M").mkdir(parents=True)
@@ -28,8 +28,12 @@ def test_sync_copies_only_new_or_changed_result_jsons(tmp_path):
     (src / "changed.json").write_text("[2]")
     (dst / "changed.json").write_text("[1]")
     (src / "table.md").write_text("not a result")
+    (src / "stale.json").write_text("[old]")  # main regenerated it after the worktree's copy: kept
+    (dst / "stale.json").write_text("[new]")
+    os.utime(src / "stale.json", (1_000_000, 1_000_000))
+    os.utime(src / "changed.json", (4_000_000_000, 4_000_000_000))
     log = subprocess.run(["bash", str(ROOT / "benchmarks" / "sync_results.sh"), str(tmp_path / "src"),
                           str(tmp_path / "dst")], capture_output=True, text=True, check=True).stdout
     assert log.split() == ["synced", "changed.json", "synced", "peers/1M/new.json"]
     assert (dst / "changed.json").read_text() == "[2]" and (dst / "peers" / "1M" / "new.json").exists()
-    assert not (dst / "table.md").exists()
+    assert not (dst / "table.md").exists() and (dst / "stale.json").read_text() == "[new]"
