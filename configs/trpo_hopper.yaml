@@ -10,7 +10,10 @@ env:
 # 10 pass 3100 against 2 of 10 (Hopper's runs either reach ~3500 or stall near 2000-2400; a
 # rank test does not separate them, p = 0.21). Still under the published 3618. It costs ~20% of
 # the frames/s (4x the regression steps' samples). Not generic: at 100k it misses Walker2d-v5's
-# goal (BENCHMARKS.md section 4, session 14).
+# goal (BENCHMARKS.md section 4, session 14). Reward scaling instead (env.normalize_reward, the
+# critic fit of base.yaml) learns alike: benchmarks/trpo_ablation.py, seeds 0-6, rscale 2994 (median
+# 3190, one run under 2500) against critic20x128's 2903 (3510, two), p 0.80; it is 4-13% faster side by
+# side. Not switched yet: that needs this file's and dual_hopper.yaml's 1M runs again (session 26).
 value:
   epochs: 20
   minibatch_size: 128
