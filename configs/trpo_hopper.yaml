@@ -13,7 +13,8 @@ env:
 # goal (BENCHMARKS.md section 4, session 14). Reward scaling instead (env.normalize_reward, the
 # critic fit of base.yaml) learns alike: benchmarks/trpo_ablation.py, seeds 0-6, rscale 2994 (median
 # 3190, one run under 2500) against critic20x128's 2903 (3510, two), p 0.80; it is 4-13% faster side by
-# side. Not switched yet: that needs this file's and dual_hopper.yaml's 1M runs again (session 26).
+# side. Not switched: it would need this file's and dual_hopper.yaml's 1M runs again, and it moves none
+# of issue 14's verdicts (session 26).
 value:
   epochs: 20
   minibatch_size: 128
