@@ -15,7 +15,8 @@ Reads, never runs. Three goals (issue 14), each on the runs that measured what a
   of both sides' seeds (scipy), because 3-8 seeds of a MuJoCo task spread by thousands, and how many
   seeds per side would resolve a difference of means that large (:func:`seeds_to_resolve`).
 * **Speed**: end-to-end frames/s against sb3-contrib's, from the newest
-  ``benchmarks/results/throughput_*.json`` that measured sb3-contrib side by side (goal 2x).
+  ``benchmarks/results/throughput_*.json`` that measured sb3-contrib side by side (goal 2x), with what
+  2x asks of the raw simulator's step rate (:func:`speed_ceiling`).
 
 The 1M sources: Hopper-v5, Walker2d-v5, HalfCheetah-v5 and Humanoid-v5 are
 ``benchmarks/learning.py``'s runs that ``benchmarks/dual_final.py`` also judges Dual TRPO against
@@ -167,7 +168,8 @@ def speed_ceiling(to_raw: dict | None) -> dict:
     Empty when the record has no such rates."""
     if not to_raw or "sb3_trpo" not in to_raw:
         return {}
-    out = {"sb3_share_of_raw": float(to_raw["sb3_trpo"]), "needed_share_of_raw": GOAL_SPEED * float(to_raw["sb3_trpo"])}
+    sb3 = float(to_raw["sb3_trpo"])
+    out = {"sb3_share_of_raw": sb3, "needed_share_of_raw": GOAL_SPEED * sb3}
     for key, name in (("train_trpo", "ours_share_of_raw"), ("collect", "collect_share_of_raw")):
         if key in to_raw:
             out[name] = float(to_raw[key])
