@@ -128,3 +128,39 @@ def test_sparse_cheetah_configs_are_the_cartpole_ones_with_the_task_swapped(name
     assert cfg.algorithm == algorithm and cfg.env.backend == "gym" and cfg.env.name == "SparseHalfCheetah-v5"
     cartpole = load_config(str(SPARSE_CONFIGS / f"{name.replace('cheetah', 'cartpole')}.yaml"), [])
     assert dataclasses.replace(cfg, env=cartpole.env, output_dir=cartpole.output_dir) == cartpole
+
+
+def _first_reward(env, x: float, place) -> float:
+    td = env.reset()
+    place(env, x)
+    td["action"] = torch.zeros(env.action_spec.shape)
+    return env.step(td)["next", "reward"].reshape(-1)[-1].item()
+
+
+@pytest.mark.parametrize("path", ["single", "gym_sync", "action_repeat", "eval"])
+def test_sparse_threshold_reaches_every_env_path(path):
+    from curiosity_rl.envs import make_eval_env
+
+    cfg = EnvConfig(name="SparseHalfCheetah-v5", normalize_obs=False, sparse_threshold=10.0,
+                    num_envs=2 if path == "gym_sync" else 1, vectorization="gym_sync",
+                    action_repeat=2 if path == "action_repeat" else 1)
+    env = make_eval_env(cfg, seed=0, obs_norm_state_dict=None) if path == "eval" else make_env(cfg, seed=0)
+
+    def place(e, x):
+        base = e.base_env._env
+        _place(base.envs[-1] if path == "gym_sync" else base, x)
+
+    per_step = 2.0 if path == "action_repeat" else 1.0
+    assert _first_reward(env, 6.0, place) == 0.0  # past VIME's 5, not past 10
+    assert _first_reward(env, 11.0, place) == per_step
+    env.close()
+
+
+def test_sparse_threshold_is_refused_on_other_tasks_and_must_be_positive():
+    from curiosity_rl.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"^env.sparse_threshold: only a Sparse<Task>-v5 task .*'Hopper-v5'"):
+        load_config(str(SPARSE_CONFIGS.parent / "base.yaml"), ["env.sparse_threshold=10"])
+    with pytest.raises(ConfigError, match=r"^env.sparse_threshold: must be > 0"):
+        load_config(str(SPARSE_CONFIGS / "trpo_cheetah.yaml"), ["env.sparse_threshold=-1"])
+    assert load_config(str(SPARSE_CONFIGS / "trpo_cheetah.yaml"), ["env.sparse_threshold=20"]).env.sparse_threshold == 20

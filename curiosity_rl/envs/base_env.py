@@ -18,13 +18,15 @@ from curiosity_rl.envs.dm_control import DMControlGymnasium, dmc_accepts_time_li
 __all__ = ["make_base_env", "gymnasium_copy"]
 
 
-def make_base_env(backend: str, name: str, max_episode_steps: int | None, action_repeat: int = 1) -> EnvBase:
-    """One un-transformed env (module-level so that ``functools.partial`` of it pickles)."""
+def make_base_env(backend: str, name: str, max_episode_steps: int | None, action_repeat: int = 1,
+                  task_kwargs: dict | None = None) -> EnvBase:
+    """One un-transformed env (module-level so that ``functools.partial`` of it pickles).
+    ``task_kwargs`` go to ``gymnasium.make`` (e.g. a ``Sparse<Task>-v5``'s ``threshold``)."""
     if action_repeat > 1:  # the gymnasium path, where ActionRepeat can stop at an episode end
-        return GymWrapper(gymnasium_copy(backend, name, max_episode_steps, action_repeat)())
+        return GymWrapper(gymnasium_copy(backend, name, max_episode_steps, action_repeat, task_kwargs)())
     if backend == "gym":
         kwargs = {} if max_episode_steps is None else {"max_episode_steps": int(max_episode_steps)}
-        return GymEnv(name, **kwargs)
+        return GymEnv(name, **kwargs, **(task_kwargs or {}))
     if backend == "dmc":
         domain, task = split_dmc_name(name)
         kwargs = {}
@@ -36,7 +38,8 @@ def make_base_env(backend: str, name: str, max_episode_steps: int | None, action
     raise ValueError(f"unknown env backend {backend!r} (expected 'gym' or 'dmc')")
 
 
-def gymnasium_copy(backend: str, name: str, max_episode_steps: int | None, action_repeat: int):
+def gymnasium_copy(backend: str, name: str, max_episode_steps: int | None, action_repeat: int,
+                   task_kwargs: dict | None = None):
     """A picklable factory of one gymnasium copy of the task, wrapped in :class:`~curiosity_rl.envs.ActionRepeat`.
 
     gymnasium ids (``Sparse<Task>-v5`` included: :mod:`~curiosity_rl.envs.sparse` registers them)
@@ -44,11 +47,13 @@ def gymnasium_copy(backend: str, name: str, max_episode_steps: int | None, actio
     :class:`~torchrl.envs.GymEnv` builds (its ``TimeLimit`` counts simulator steps, inside the
     repeat). dm-control tasks go through :class:`~curiosity_rl.envs.dm_control.DMControlGymnasium`;
     a ``max_episode_steps`` lifts the suite's own limit (the ``StepCounter`` enforces it, as on
-    the serial path).
+    the serial path). ``task_kwargs`` (gymnasium ids only) go to ``gymnasium.make``.
     """
     if backend == "gym":
         kwargs = {} if max_episode_steps is None else {"max_episode_steps": int(max_episode_steps)}
-        make_one = functools.partial(gymnasium.make, name, **kwargs)
+        make_one = functools.partial(gymnasium.make, name, **kwargs, **(task_kwargs or {}))
+    elif task_kwargs:
+        raise ValueError(f"task options {sorted(task_kwargs)} are for gymnasium ids only, not the {backend!r} backend")
     elif backend == "dmc":
         domain, task = split_dmc_name(name)
         lift = max_episode_steps is not None and dmc_accepts_time_limit(domain, task)

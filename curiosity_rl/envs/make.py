@@ -48,7 +48,8 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True, gamma: float | None
     Args:
         env_cfg: an :class:`~curiosity_rl.training.config.EnvConfig` (or any object /
             mapping with ``backend``, ``name``, ``num_envs``, ``normalize_obs``,
-            ``max_episode_steps`` and optionally ``vectorization``: ``"auto"`` (default),
+            ``max_episode_steps`` and optionally ``sparse_threshold`` (a ``Sparse<Task>-v5``'s
+            threshold on the torso's x), ``vectorization``: ``"auto"`` (default),
             ``"serial"`` or ``"gym_sync"``; see :mod:`curiosity_rl.envs`; and
             ``normalize_reward``, default ``False``).
         seed: seed of the env (``env.set_seed(seed)``; copy ``i`` of a batched env gets
@@ -88,7 +89,9 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True, gamma: float | None
     # GymEnv / DMControlEnv (dm-control entries flattened below)
     gymnasium_path = action_repeat > 1 or (num_envs > 1 and mode in ("gym_sync", "gym_async"))
 
-    factory = functools.partial(make_base_env, backend, name, max_steps, action_repeat)
+    threshold = _get(env_cfg, "sparse_threshold", None)
+    task_kwargs = {} if threshold is None else {"threshold": float(threshold)}  # a Sparse<Task>-v5's x to pass
+    factory = functools.partial(make_base_env, backend, name, max_steps, action_repeat, task_kwargs)
     if num_envs == 1:
         base = factory()
     elif mode in ("gym_sync", "gym_async"):
@@ -99,7 +102,7 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True, gamma: float | None
         # Auto-reset is disabled: TorchRL resets finished copies (``_reset`` mask ->
         # ``reset(options={"reset_mask": ...})``), and a copy stepped after its end without
         # a reset makes gymnasium raise instead of silently continuing.
-        base = vector_env(gymnasium_copy(backend, name, max_steps, action_repeat), num_envs,
+        base = vector_env(gymnasium_copy(backend, name, max_steps, action_repeat, task_kwargs), num_envs,
                           asynchronous=mode == "gym_async")
     else:
         # SerialEnv rather than GymEnv(name, num_envs=n): GymEnv's vectorised form is a
@@ -189,7 +192,7 @@ def make_eval_env(
         env_cfg = dataclasses.replace(env_cfg, num_envs=1, **off)
     else:
         env_cfg = {f: _get(env_cfg, f) for f in ("backend", "name", "normalize_obs", "max_episode_steps",
-                                                 "vectorization", "action_repeat")}
+                                                 "vectorization", "action_repeat", "sparse_threshold")}
         env_cfg.update(num_envs=1, normalize_reward=False)
     env = make_env(env_cfg, seed, train=False)
     norm = get_obs_norm(env)

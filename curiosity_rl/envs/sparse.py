@@ -19,7 +19,8 @@ What a ``Sparse<Task>-v5`` is:
   x and y to a 3-D one's (Ant, Humanoid, Swimmer). Every method sees the same observation;
 * reward ``1`` while ``qpos[0] > threshold`` after the step, else ``0``: VIME's rule, with its
   HalfCheetah threshold 5 the default for every task
-  (``gymnasium.make("SparseHopper-v5", threshold=2.0)`` sets another). The return is the
+  (``gymnasium.make("SparseHopper-v5", threshold=2.0)`` sets another; from a config,
+  ``env.sparse_threshold``). The return is the
   number of steps spent past the threshold;
   ``qpos[0]`` is the root joint's x, the torso frame's position (``observation[0]``); VIME reads
   the centre of mass of the torso's subtree, which stays within 0.2 m of it on HalfCheetah;

@@ -115,6 +115,9 @@ class EnvConfig:
                                 "(trpo_exp, dual_trpo) beta then weighs r_int against the scaled reward")
     max_episode_steps: int | None = _f(None, "episode step limit; null = the task's own limit "
                                        "(gymnasium TimeLimit, dm-control 1000 steps); counts simulator steps", ge=1)
+    sparse_threshold: float | None = _f(None, "a Sparse<Task>-v5 task's x, in metres, that the torso must be past for "
+                                        "a step to pay 1 (curiosity_rl.envs.sparse); null = VIME's 5. Only for "
+                                        "those tasks", gt=0)
     action_repeat: int = _f(1, "apply each policy action for this many simulator steps, summing the rewards "
                             "(dm-control's action repeat). collector.* and eval.every_frames count simulator "
                             "frames, as TorchRL's frame_skip does; the collector gets 1/action_repeat of them "
@@ -567,6 +570,13 @@ def _check_env_name(backend: str, name: str) -> None:
         raise ConfigError(f"env.name: unknown dm-control task {task!r} of domain {domain!r}{hint}")
 
 
+def is_sparse_task(backend: str, name: str) -> bool:
+    """Whether ``name`` is one of :mod:`curiosity_rl.envs.sparse`'s ``Sparse<Task>-v5`` ids."""
+    from curiosity_rl.envs.sparse import SPARSE_TASKS
+
+    return backend == "gym" and name in {"Sparse" + t for t in SPARSE_TASKS}
+
+
 def _validate(cfg: Config, overrides: list[str] | tuple[str, ...] = ()) -> Config:
     cfg = _apply_variants(cfg, overrides)
     for key, (f, _) in _schema().leaves.items():
@@ -584,6 +594,9 @@ def _validate(cfg: Config, overrides: list[str] | tuple[str, ...] = ()) -> Confi
         if hasattr(section, "check"):
             section.check(cfg)
     _check_env_name(cfg.env.backend, cfg.env.name)
+    if cfg.env.sparse_threshold is not None and not is_sparse_task(cfg.env.backend, cfg.env.name):
+        raise ConfigError(f"env.sparse_threshold: only a Sparse<Task>-v5 task has a threshold, env.name is "
+                          f"{cfg.env.name!r}")
     if not cfg.output_dir:
         cfg.output_dir = default_output_dir(cfg)
     return cfg
