@@ -371,6 +371,74 @@ def sparse_screen(tag: str = "sparse_cheetah_screen_500k") -> str:
     return "\n".join(lines)
 
 
+#: the layouts of the segment-length comparison: tag suffix -> (env copies, steps per copy, the overrides)
+LAYOUTS = {"8x128": (8, 128, "the default"), "4x256": (4, 256, "`env.num_envs=4`"),
+           "8x256": (8, 256, "`collector.frames_per_batch=2048`"), "2x512": (2, 512, "`env.num_envs=2`")}
+LAYOUT_TASKS = ("Ant-v5", "HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Humanoid-v5", "Reacher-v5", "Pusher-v5",
+                "InvertedPendulum-v5", "Swimmer-v5", "InvertedDoublePendulum-v5")
+
+
+def layout_ratio(layout: float, default: float) -> float | None:
+    """layout/default for positive medians, default/layout for negative ones (Reacher, Pusher), so that
+    > 1 means the layout did better; 0 when the layout's median is <= 0 against a positive default's (it
+    lost everything the default learned); None when the layout's is the positive one (shown, not averaged)."""
+    if layout > 0 and default > 0:
+        return layout / default
+    if layout < 0 and default < 0:
+        return default / layout
+    if default > 0:
+        return 0.0
+    return None
+
+
+def segment_layouts(prefix: str = "100k_layout_", seeds: tuple[int, ...] = (0, 1, 2)) -> str:
+    """Median final return over ``seeds`` of our TRPO (benchmarks.peers runs, configs/base.yaml) per task and
+    env-copies x steps-per-copy layout, each layout's ratio to the default's, and the mean ratio over tasks."""
+    medians: dict[str, dict[str, float]] = {}
+    for name in LAYOUTS:
+        folder = RESULTS / "peers" / f"{prefix}{name}"
+        for task in LAYOUT_TASKS:
+            values = [json.loads(path.read_text())["eval_return_mean"] for seed in seeds
+                      if (path := folder / f"ours_{task}_s{seed}.json").exists()]
+            if len(values) == len(seeds):
+                medians.setdefault(name, {})[task] = statistics.median(values)
+    if "8x128" not in medians:
+        return f"No runs under `benchmarks/results/peers/{prefix}8x128/` yet."
+    default = medians["8x128"]
+    names = [n for n in LAYOUTS if n in medians]
+    lines = ["| task | " + " | ".join(f"{LAYOUTS[n][0]} x {LAYOUTS[n][1]}" + (" (default)" if n == "8x128" else "")
+                                     for n in names) + " |", "| --- |" + " --- |" * len(names)]
+    ratios: dict[str, list[float]] = {n: [] for n in names}
+    for task in LAYOUT_TASKS:
+        cells = []
+        for n in names:
+            value = medians[n].get(task)
+            if value is None:
+                cells.append("—")
+                continue
+            r = layout_ratio(value, default[task]) if task in default else None
+            if n != "8x128" and r is not None:
+                ratios[n].append(r)
+            cells.append(f"{value:.1f}" if n == "8x128" else f"{value:.1f} ({'—' if r is None else f'{r:.2f}'})")
+        lines.append(f"| {task} | " + " | ".join(cells) + " |")
+    mean_cells = ["1.00"] + [f"{statistics.mean(ratios[n]):.3f} over {len(ratios[n])} tasks" if ratios[n] else "—"
+                             for n in names[1:]]
+    lines.append("| mean ratio to the default | " + " | ".join(mean_cells) + " |")
+    return "\n".join(lines)
+
+
+def sparse_reach(task: str = "SparseHalfCheetah-v5") -> str:
+    """The newest record of benchmarks.sparse_reach on ``task``: its table, command, host and date."""
+    paths = sorted(RESULTS.glob(f"sparse_reach_{task}_2*.json"), key=lambda p: json.loads(p.read_text())["date"])
+    if not paths:
+        return f"No record of `python -m benchmarks.sparse_reach --tasks {task}` yet."
+    rec = json.loads(paths[-1].read_text())
+    st = rec["settings"]
+    return (f"`{rec['command']}` (`benchmarks/results/{paths[-1].name}`; {rec['date'][:10]}, {_record_host(rec)}, "
+            f"commit {rec['git_commit']}; {st['episodes']} episodes per action rule, each read at every horizon; "
+            f"{rec['dt']:g} s per step)\n\n{rec['table']}")
+
+
 # --------------------------------------------------------------------------- learning curves
 def _curve_data(found: dict[int, dict], seed: int = 0) -> dict:
     seeds = sorted(found)
@@ -515,6 +583,8 @@ def blocks() -> dict[str, str]:
         "profile_vectorization": profile_collection(kind="_vectorization"),
         "update_threads": update_threads(),
         "sparse_cheetah_screen": sparse_screen(),
+        "sparse_reach_cheetah": sparse_reach(),
+        "segment_layouts": segment_layouts(),
     })
     return out
 
