@@ -86,3 +86,20 @@ def test_only_halfcheetahs_and_ants_configs_start_from_the_smaller_std():
     ant = load_config(str(CONFIGS[0].parent / "trpo_ant.yaml"), ["model.init_log_std=0.0"])
     assert ant == load_config(str(CONFIGS[0].parent / "base.yaml"), ["env.name=Ant-v5"])
 
+
+
+@pytest.mark.parametrize("task", ["hopper", "walker", "halfcheetah", "humanoid"])
+def test_each_dense_dual_config_stands_on_its_tasks_trpo_config(task):
+    """configs/dual_<task>.yaml = configs/trpo_<task>.yaml with what dual_base.yaml changes of base.yaml
+    (the algorithm, the novelty model, the sync): every per-task TRPO setting reaches Dual TRPO too."""
+    from curiosity_rl.training.config import config_to_dict, flatten_keys
+
+    folder = CONFIGS[0].parent
+    flat = {name: flatten_keys(config_to_dict(load_config(str(folder / f"{name}.yaml"), [])))
+            for name in ("base", "dual_base", f"trpo_{task}", f"dual_{task}")}
+    dual_keys = {k: v for k, v in flat["dual_base"].items() if v != flat["base"].get(k) and k != "output_dir"}
+    expected = {**flat[f"trpo_{task}"], **dual_keys}
+    got = flat[f"dual_{task}"]
+    differ = {k: (got.get(k), expected.get(k)) for k in set(got) | set(expected)
+              if k != "output_dir" and got.get(k) != expected.get(k)}
+    assert not differ, differ
