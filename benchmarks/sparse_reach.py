@@ -20,8 +20,9 @@ length ``H`` for every horizon asked for:
 
 Reported per rule, horizon and threshold on x: the share of episodes that spent any step past the
 threshold (so earned a non-zero sparse return), the mean return (steps past it), and quantiles of the
-furthest x reached. VIME (Houthooft et al., NeurIPS 2016; rllab's HalfCheetah, 0.01 s per step, 500
-steps per episode) gives its SparseHalfCheetah 5 s of simulated time; gymnasium's HalfCheetah-v5 steps
+furthest x reached. VIME (Houthooft et al., NeurIPS 2016: rllab's HalfCheetah, timestep 0.01 s and one
+simulator step per action, and 500-step episodes in its released experiment script) gives its
+SparseHalfCheetah 5 s of simulated time; gymnasium's HalfCheetah-v5 steps
 0.05 s (timestep 0.01, frame skip 5), so its 1000-step episode is 50 s and 100 steps are VIME's 5 s.
 
 Writes ``benchmarks/results/sparse_reach_<task>_<date>.json`` (command, commit, CPU model).
