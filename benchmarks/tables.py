@@ -374,6 +374,7 @@ def sparse_screen(tag: str = "sparse_cheetah_screen_500k") -> str:
 #: the layouts of the segment-length comparison: tag suffix -> (env copies, steps per copy, the overrides)
 LAYOUTS = {"8x128": (8, 128, "the default"), "4x256": (4, 256, "`env.num_envs=4`"),
            "8x256": (8, 256, "`collector.frames_per_batch=2048`"), "2x512": (2, 512, "`env.num_envs=2`")}
+FPS_TASKS = ("Ant-v5", "HalfCheetah-v5", "Hopper-v5")
 LAYOUT_TASKS = ("Ant-v5", "HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Humanoid-v5", "Reacher-v5", "Pusher-v5",
                 "InvertedPendulum-v5", "Swimmer-v5", "InvertedDoublePendulum-v5")
 
@@ -406,8 +407,17 @@ def segment_layouts(prefix: str = "100k_layout_", seeds: tuple[int, ...] = (0, 1
         return f"No runs under `benchmarks/results/peers/{prefix}8x128/` yet."
     default = medians["8x128"]
     names = [n for n in LAYOUTS if n in medians]
+    sb3 = {}  # sb3-contrib's defaults (one env x 2048 steps), from this comparison's tag or else the 100k one
+    for task in LAYOUT_TASKS:
+        for folder in (RESULTS / "peers" / f"{prefix}8x128", RESULTS / "peers" / "100k"):
+            values = [json.loads(path.read_text())["eval_return_mean"] for seed in seeds
+                      if (path := folder / f"sb3_{task}_s{seed}.json").exists()]
+            if len(values) == len(seeds):
+                sb3[task] = statistics.median(values)
+                break
     lines = ["| task | " + " | ".join(f"{LAYOUTS[n][0]} x {LAYOUTS[n][1]}" + (" (default)" if n == "8x128" else "")
-                                     for n in names) + " |", "| --- |" + " --- |" * len(names)]
+                                     for n in names) + " | sb3-contrib, 1 x 2048 |",
+             "| --- |" + " --- |" * (len(names) + 1)]
     ratios: dict[str, list[float]] = {n: [] for n in names}
     for task in LAYOUT_TASKS:
         cells = []
@@ -420,10 +430,21 @@ def segment_layouts(prefix: str = "100k_layout_", seeds: tuple[int, ...] = (0, 1
             if n != "8x128" and r is not None:
                 ratios[n].append(r)
             cells.append(f"{value:.1f}" if n == "8x128" else f"{value:.1f} ({'—' if r is None else f'{r:.2f}'})")
-        lines.append(f"| {task} | " + " | ".join(cells) + " |")
+        lines.append(f"| {task} | " + " | ".join(cells) + (f" | {sb3[task]:.1f} |" if task in sb3 else " | — |"))
     mean_cells = ["1.00"] + [f"{statistics.mean(ratios[n]):.3f} over {len(ratios[n])} tasks" if ratios[n] else "—"
                              for n in names[1:]]
-    lines.append("| mean ratio to the default | " + " | ".join(mean_cells) + " |")
+    lines.append("| mean ratio to the default | " + " | ".join(mean_cells) + " | |")
+    fps = {}
+    for n in names:  # the default's frames/s from its re-run beside the others (same host and day)
+        folder = RESULTS / "peers" / (f"{prefix}{n}_rerun" if n == "8x128" else f"{prefix}{n}")
+        values = [json.loads(path.read_text())["fps"] for task in FPS_TASKS for seed in seeds
+                  if (path := folder / f"ours_{task}_s{seed}.json").exists()]
+        if len(values) == len(FPS_TASKS) * len(seeds):
+            fps[n] = statistics.median(values)
+    if "8x128" in fps:
+        cells = [f"{fps[n]:,.0f}" + ("" if n == "8x128" else f" ({fps[n] / fps['8x128']:.2f})") if n in fps else "—"
+                 for n in names]
+        lines.append(f"| training frames/s (median, {', '.join(FPS_TASKS)}) | " + " | ".join(cells) + " | |")
     return "\n".join(lines)
 
 
