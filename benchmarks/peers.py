@@ -201,11 +201,15 @@ def run_ours(task: str, seed: int, frames: int, run_dir: Path, overrides: list[s
 
 
 # --------------------------------------------------------------------------- sb3 sides
-def _evaluate_sb3(model, task: str, seed: int, obs_rms_normalize=None, episodes: int = EVAL_EPISODES) -> dict:
-    """Deterministic episodes on a fresh env seeded once with ``seed + EVAL_SEED_OFFSET``."""
+def _evaluate_sb3(model, task: str, seed: int, obs_rms_normalize=None, episodes: int = EVAL_EPISODES,
+                  env_kwargs: dict | None = None) -> dict:
+    """Deterministic episodes on a fresh env (``gymnasium.make(task, **env_kwargs)``) seeded once with
+    ``seed + EVAL_SEED_OFFSET``."""
     import gymnasium as gym
 
-    env = gym.make(task)
+    import curiosity_rl.envs  # noqa: F401  (registers the Sparse<Task>-v5 ids)
+
+    env = gym.make(task, **(env_kwargs or {}))
     returns, lengths = [], []
     obs, _ = env.reset(seed=seed + EVAL_SEED_OFFSET)
     for _ in range(episodes):
@@ -225,8 +229,12 @@ def _evaluate_sb3(model, task: str, seed: int, obs_rms_normalize=None, episodes:
 
 
 def run_sb3(side: str, task: str, seed: int, frames: int, overrides: dict | None = None,
-            log_dir: Path | None = None) -> dict:
+            log_dir: Path | None = None, env_kwargs: dict | None = None) -> dict:
     """Train sb3-contrib TRPO (defaults or the zoo's) for exactly ``frames`` and evaluate it.
+
+    ``env_kwargs`` go to ``gymnasium.make`` for training and evaluation, e.g. a ``Sparse<Task>-v5``'s
+    ``threshold`` and ``max_episode_steps`` (ours takes the same as ``env.sparse_threshold`` and
+    ``env.max_episode_steps``).
 
     ``log_dir``: where sb3's logger writes its per-iteration ``progress.csv`` (none by default);
     ``benchmarks/trpo_dynamics.py`` reads it."""
@@ -235,13 +243,15 @@ def run_sb3(side: str, task: str, seed: int, frames: int, overrides: dict | None
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
 
+    import curiosity_rl.envs  # noqa: F401  (registers the Sparse<Task>-v5 ids)
+
     hp = sb3_hyperparameters(side, task, overrides)
     if hp is None:
         raise ValueError(f"{side} has no hyperparameters for {task}")
     torch.set_num_threads(1)
     kwargs = {k: v for k, v in hp.items() if k not in ("normalize", "n_envs", "policy")}
     t0 = time.perf_counter()
-    venv = make_vec_env(task, n_envs=int(hp["n_envs"]), seed=seed)
+    venv = make_vec_env(task, n_envs=int(hp["n_envs"]), seed=seed, env_kwargs=dict(env_kwargs or {}))
     if hp["normalize"]:
         venv = VecNormalize(venv, gamma=hp.get("gamma", 0.99))  # the zoo: normalize_kwargs gamma = algo's
     model = TRPO(hp["policy"], venv, seed=seed, verbose=0, device="cpu", **kwargs)
@@ -256,7 +266,7 @@ def run_sb3(side: str, task: str, seed: int, frames: int, overrides: dict | None
     if hp["normalize"]:
         venv.training = False  # frozen statistics from here on
         normalize = venv.normalize_obs
-    ev = _evaluate_sb3(model, task, seed, normalize)
+    ev = _evaluate_sb3(model, task, seed, normalize, env_kwargs=env_kwargs)
     total = time.perf_counter() - t0
     # the values the model actually used (defaults included)
     used = {k: getattr(model, k) for k in ("n_steps", "batch_size", "gamma", "gae_lambda", "cg_max_steps",
@@ -271,7 +281,7 @@ def run_sb3(side: str, task: str, seed: int, frames: int, overrides: dict | None
     return {
         "side": side, "task": task, "seed": seed, "frames_requested": frames,
         "frames": int(model.num_timesteps), "batch_frames": sb3_batch(hp),
-        "hyperparameters": {"given": hp, "used": used},
+        "hyperparameters": {"given": hp, "used": used}, "env_kwargs": dict(env_kwargs or {}),
         "eval_episodes": len(ev["returns"]), "eval_seed": seed + EVAL_SEED_OFFSET,
         "eval_returns": ev["returns"], "eval_lengths": ev["lengths"],
         "eval_return_mean": sum(ev["returns"]) / len(ev["returns"]),
@@ -302,7 +312,8 @@ def check_budget(frames: int, sides: list[str], tasks: list[str], sb3_set: dict,
 
 def run_all(tag: str, frames: int, seeds: list[int], tasks: list[str], sides: list[str],
             sb3_set: dict | None = None, ours_set: list[str] | None = None,
-            results: Path | None = None, runs: Path | None = None, log=print) -> list[Path]:
+            results: Path | None = None, runs: Path | None = None, log=print,
+            sb3_env: dict | None = None) -> list[Path]:
     """Run every missing (seed, task, side), seeds outermost; return the JSON paths written."""
     sb3_set, ours_set = dict(sb3_set or {}), list(ours_set or [])
     results = results or RESULTS / tag
@@ -322,9 +333,9 @@ def run_all(tag: str, frames: int, seeds: list[int], tasks: list[str], sides: li
                 if side == "ours":
                     record = run_ours(task, seed, frames, runs / f"ours_{task}_s{seed}", ours_set)
                 else:
-                    record = run_sb3(side, task, seed, frames, sb3_set)
+                    record = run_sb3(side, task, seed, frames, sb3_set, env_kwargs=sb3_env)
                 record.update(tag=tag, date=_dt.datetime.now().isoformat(timespec="seconds"),
-                              machine=info, overrides={"sb3": sb3_set, "ours": ours_set})
+                              machine=info, overrides={"sb3": sb3_set, "ours": ours_set, "sb3_env": dict(sb3_env or {})})
                 write_json(path, record)
                 written.append(path)
                 log(f"    -> {record['eval_return_mean']:.1f} (frames {record['frames']}, "
@@ -423,6 +434,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--sides", nargs="+", choices=SIDES, default=["ours", "sb3"])
     p.add_argument("--sb3-set", nargs="*", default=[], metavar="KEY=VALUE",
                    help="override sb3 hyperparameters on both sb3 sides (e.g. n_steps=512)")
+    p.add_argument("--sb3-env-set", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="gymnasium.make options of the sb3 sides' task (e.g. threshold=20 max_episode_steps=100 "
+                        "for a Sparse<Task>-v5; give ours the same through --ours-set env.*)")
     p.add_argument("--ours-set", nargs="*", default=[], metavar="KEY=VALUE",
                    help="extra scripts/train.py overrides for our side")
     p.add_argument("--results-dir", type=Path, help="default benchmarks/results/peers/<tag>")
@@ -441,7 +455,7 @@ def main(argv: list[str] | None = None) -> int:
         if frames is None:
             p.error("--frames is needed for a custom --tag")
         run_all(tag, frames, args.seeds, args.tasks, args.sides, parse_sets(args.sb3_set), args.ours_set,
-                results, args.runs_dir, log=lambda s: print(s, flush=True))
+                results, args.runs_dir, log=lambda s: print(s, flush=True), sb3_env=parse_sets(args.sb3_env_set))
     records = load_results(results)
     if args.against:
         try:

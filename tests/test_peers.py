@@ -87,3 +87,16 @@ def test_an_ours_only_tag_borrows_the_other_sides_runs_of_equal_budget_and_seeds
         peers.with_sides_from(ours, [dict(r, frames=16) for r in sb3])
     with pytest.raises(ValueError, match="seeds"):
         peers.with_sides_from(ours, [r for r in sb3 if r["seed"] == 0])
+
+
+def test_sb3_side_takes_the_sparse_tasks_options(tmp_path):
+    """--sb3-env-set reaches gymnasium.make for training and evaluation: a 50-step SparseHalfCheetah-v5
+    with an unreachable threshold (every return 0), recorded in the run's JSON."""
+    results = tmp_path / "results"
+    proc = _run_cli("--tag", "sparse", "--frames", "2048", "--tasks", "SparseHalfCheetah-v5", "--seeds", "0",
+                    "--sides", "sb3", "--sb3-set", "n_steps=1024", "--sb3-env-set", "threshold=1000",
+                    "max_episode_steps=50", "--results-dir", str(results), "--runs-dir", str(tmp_path / "runs"))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    rec = json.loads((results / "sb3_SparseHalfCheetah-v5_s0.json").read_text())
+    assert rec["env_kwargs"] == {"threshold": 1000, "max_episode_steps": 50}
+    assert rec["eval_lengths"] == [50] * 10 and rec["eval_returns"] == [0.0] * 10
