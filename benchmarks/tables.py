@@ -350,22 +350,32 @@ def update_threads(task: str = "Hopper-v5") -> str:
             f"median over {st['reps']} interleaved rounds of {st['batches']} batches)\n\n{rec['table']}")
 
 
-def sparse_screen(tag: str = "sparse_cheetah_screen_500k") -> str:
-    """Per run of a sparse-task screening tag (``benchmarks.learning`` records): the frames to the first
-    evaluation above 0 (the policy reached the rewarded region at all), the best and the final
-    deterministic evaluation."""
-    paths = sorted((RESULTS / "learning" / tag).glob("*.json"))
+def _sparse_task(rec: dict) -> str:
+    """The sparse cheetah a run trained on: its threshold on x and its episode length (from the config
+    as resolved, else its overrides)."""
+    env = (rec.get("resolved_config") or {}).get("env") or {}
+    sets = dict(o.split("=", 1) for o in rec.get("overrides", []) if "=" in o)
+    threshold = env.get("sparse_threshold") or sets.get("env.sparse_threshold") or 5
+    steps = env.get("max_episode_steps") or sets.get("env.max_episode_steps") or 1000
+    return f"x > {float(threshold):g}, {int(steps)} steps"
+
+
+def sparse_screen(tags: tuple[str, ...] = ("sparse_cheetah_screen_500k",)) -> str:
+    """Per run of sparse-task screening tags (``benchmarks.learning`` records): the task's threshold and
+    episode length, the frames to the first evaluation above 0 (the policy reached the rewarded region at
+    all), the best and the final deterministic evaluation."""
+    paths = [path for tag in tags for path in sorted((RESULTS / "learning" / tag).glob("*.json"))]
     if not paths:
-        return f"No runs under `benchmarks/results/learning/{tag}/` yet."
-    lines = ["| config | seed | frames | first evaluation > 0 at | best evaluation | final (10 episodes) | host, commit |",
-             "| --- |" + " --- |" * 6]
+        return f"No runs under `benchmarks/results/learning/{tags[0]}/` yet."
+    lines = ["| task | config | seed | frames | first evaluation > 0 at | best evaluation | final (10 episodes) "
+             "| host, commit |", "| --- |" + " --- |" * 7]
     for path in paths:
         rec = json.loads(path.read_text())
         curve, summary = rec["eval_curve"], rec["summary"]
         first = next((p["frames"] for p in curve if p["eval_return"] > 0), None)
         best = max(p["eval_return"] for p in curve)
         host_ = (rec.get("machine") or {}).get("cpu_model") or host(rec["date"])
-        lines.append(f"| `{rec['config']}` | {summary['seed']} | {summary['frames']:,} "
+        lines.append(f"| {_sparse_task(rec)} | `{rec['config']}` | {summary['seed']} | {summary['frames']:,} "
                      f"| {'never' if first is None else f'{first:,}'} | {best:.0f} "
                      f"| {summary['final_eval_return_mean']:.0f} | {host_}, {rec.get('git_commit', '—')} |")
     return "\n".join(lines)
@@ -446,6 +456,48 @@ def segment_layouts(prefix: str = "100k_layout_", seeds: tuple[int, ...] = (0, 1
                  for n in names]
         lines.append(f"| training frames/s (median, {', '.join(FPS_TASKS)}) | " + " | ".join(cells) + " | |")
     return "\n".join(lines)
+
+
+def heldout_sparse(tag: str, rows: list[tuple[str, str]], threshold: float, reference: str,
+                   seeds: tuple[int, ...] = tuple(range(10, 18))) -> str:
+    """A sparse task on held-out seeds (``benchmarks.learning`` runs of ``tag``): per (label, run stem) of
+    ``rows``, each seed's final and best evaluation, the seeds ending at or above ``threshold``, the
+    seeds whose final fell below half their best, and the one-sided Fisher exact p of ending above the
+    threshold on more seeds than the row labelled ``reference``."""
+    from scipy.stats import fisher_exact
+
+    from benchmarks.dual_sparse import best
+
+    found = {label: load(LEARNING / tag, stem) for label, stem in rows}
+    if not any(found.values()):
+        return f"No runs under `benchmarks/results/learning/{tag}/` yet."
+    wins = {label: sum(final(r) >= threshold for r in runs.values()) for label, runs in found.items()}
+    lines = [f"| config (seeds {seeds[0]}-{seeds[-1]}, no choice looked at them) | seeds run | final per seed "
+             f"| best per seed | final ≥ {threshold:g} | final < best / 2 | against {reference}: one-sided Fisher p |",
+             "| --- |" + " --- |" * 6]
+    for label, runs in found.items():
+        got = [s for s in seeds if s in runs]
+        lost = sum(final(runs[s]) < best(runs[s]) / 2 for s in got)
+        p = "—"
+        if label != reference and found.get(reference):
+            ref = found[reference]
+            shared = [s for s in got if s in ref]
+            a, b = sum(final(runs[s]) >= threshold for s in shared), sum(final(ref[s]) >= threshold for s in shared)
+            n = len(shared)
+            p = f"{fisher_exact([[a, n - a], [b, n - b]], alternative='greater')[1]:.3f} ({a}/{n} against {b}/{n})" if n else "—"
+        lines.append(f"| `{label}` | {len(got)} | {', '.join(f'{final(runs[s]):.0f}' for s in got)} "
+                     f"| {', '.join(f'{best(runs[s]):.0f}' for s in got)} | {wins[label]} of {len(got)} | {lost} | {p} |")
+    return "\n".join(lines)
+
+
+def sparse_distance(tag: str) -> str:
+    """benchmarks.sparse_distance's record of ``tag``: its table, command, host and date."""
+    path = RESULTS / f"sparse_distance_{tag}.json"
+    if not path.exists():
+        return f"No record of `python -m benchmarks.sparse_distance --tag {tag}` yet."
+    rec = json.loads(path.read_text())
+    return (f"`{rec['command']}` (`benchmarks/results/{path.name}`; {rec['date'][:10]}, {_record_host(rec)}, "
+            f"commit {rec['git_commit']}; {rec['episodes']} deterministic episodes per run)\n\n{rec['table']}")
 
 
 def sparse_reach(task: str = "SparseHalfCheetah-v5") -> str:
@@ -604,8 +656,15 @@ def blocks() -> dict[str, str]:
         "profile_vectorization": profile_collection(kind="_vectorization"),
         "update_threads": update_threads(),
         "sparse_cheetah_screen": sparse_screen(),
+        "sparse_cheetah_hard_screen": sparse_screen(("sparse_cheetah100_screen_1M", "sparse_cheetah100_x10_screen_1M",
+                                                     "sparse_cheetah_x20_screen_1M")),
         "sparse_reach_cheetah": sparse_reach(),
         "segment_layouts": segment_layouts(),
+        "sparse_distance_x20": sparse_distance("sparse_cheetah_x20_screen_1M"),
+        "sparse_heldout_cartpole": heldout_sparse(
+            "sparse_cartpole_heldout_3M", [("sparse/dual_cartpole_ar4", "dual_cartpole_ar4"),
+                                           ("sparse/trpo_cartpole_ar4", "trpo_cartpole_ar4")],
+            threshold=600, reference="sparse/trpo_cartpole_ar4"),
     })
     return out
 
