@@ -46,7 +46,7 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         result = train(cfg, resume=resume_dir is not None)
-    except (CheckpointError, RunExistsError) as exc:
+    except (CheckpointError, RunExistsError, ConfigError) as exc:  # ConfigError: a key only the env can check
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except NonFiniteError as exc:

@@ -1,8 +1,9 @@
 """Networks: the Gaussian policy, the value network, running statistics, novelty models (AE, RND,
-SimHash counts), the policy average, Dual TRPO's policy pair."""
+SimHash counts, and a model on some observation features), the policy average, Dual TRPO's policy pair."""
 from curiosity_rl.modules.actor_critic import GaussianPolicyNet, make_gaussian_actor, make_value_network
 from curiosity_rl.modules.novelty import AutoencoderNovelty, NoveltyModel, RNDNovelty
 from curiosity_rl.modules.simhash import SimHashNovelty
+from curiosity_rl.modules.observation_features import ObservationFeatures
 from curiosity_rl.modules.mixed_policy import MixedCollectionPolicy
 from curiosity_rl.modules.dual_policy_pair import DualPolicyPair
 from curiosity_rl.modules.policy_average import PolicyAverage
@@ -17,6 +18,7 @@ __all__ = [
     "AutoencoderNovelty",
     "RNDNovelty",
     "SimHashNovelty",
+    "ObservationFeatures",
     "MixedCollectionPolicy",
     "DualPolicyPair",
     "PolicyAverage",

@@ -20,6 +20,9 @@ class NoveltyConfig:
     simhash_bits: int = _f(32, "with model simhash: code length k of the SimHash sgn(A g(s)), the granularity "
                            "(more bits, finer cells); codes beyond 20 bits share a table of 2^20 counters",
                            ge=1, le=1024)
+    features: list[int] | None = _f(None, "indices of the observation features the novelty model sees "
+                                    "(curiosity_rl.modules.ObservationFeatures); null = all. E.g. a Sparse<Task>-v5's "
+                                    "torso x is feature 0: leave it out and the bonus stops paying for new x", ge=0)
     beta: float = _f(1.0, "weight of the intrinsic reward added to the extrinsic one (>= 0)", ge=0)
     normalization: str = _f("reward_std", "intrinsic reward scaling: none, by running reward std, "
                             "or by running std of the discounted intrinsic return",
@@ -46,7 +49,10 @@ class NoveltyConfig:
                                  "reward unscaled (about sigma_R, ~100 on MuJoCo, times the weight)")
 
     def check(self, cfg) -> None:
-        """A count model counts every collected batch (Tang et al. 2017, Algorithm 1)."""
+        """A count model counts every collected batch (Tang et al. 2017, Algorithm 1); the selected
+        features are distinct (their range is checked against the observation when the model is built)."""
+        if self.features is not None and (not self.features or len(set(self.features)) != len(self.features)):
+            raise ConfigError(f"novelty.features: must be distinct feature indices, at least one, got {self.features}")
         if self.model == "simhash" and self.update_every != 1:
             raise ConfigError(f"novelty.update_every: must be 1 with novelty.model=simhash (the counts take every "
                               f"batch), got {self.update_every}")

@@ -14,7 +14,8 @@ from tensordict import TensorDictBase
 from torch import nn
 from torchrl.envs.transforms import Transform
 
-from curiosity_rl.modules import AutoencoderNovelty, NoveltyModel, RNDNovelty, SimHashNovelty
+from curiosity_rl.errors import ConfigError
+from curiosity_rl.modules import AutoencoderNovelty, NoveltyModel, ObservationFeatures, RNDNovelty, SimHashNovelty
 from curiosity_rl.objectives import NoveltyLoss
 from curiosity_rl.transforms import NoveltyRewardTransform
 
@@ -24,7 +25,18 @@ REWARD, INTRINSIC_REWARD, TOTAL_REWARD = "reward", "intrinsic_reward", "total_re
 
 
 def build_novelty_model(novelty, obs_dim: int) -> NoveltyModel:
-    """The model ``novelty.model`` names (``"ae"``, ``"rnd"`` or ``"simhash"``), sized from the group."""
+    """The model ``novelty.model`` names (``"ae"``, ``"rnd"`` or ``"simhash"``), sized from the group;
+    with ``novelty.features``, on those observation features only (:class:`ObservationFeatures`)."""
+    features = getattr(novelty, "features", None)
+    if features is not None:
+        if any(not 0 <= f < obs_dim for f in features):
+            raise ConfigError(f"novelty.features: indices must lie in [0, {obs_dim}) for this task's {obs_dim} "
+                              f"observation features, got {list(features)}")
+        return ObservationFeatures(_model(novelty, len(features)), features, obs_dim)
+    return _model(novelty, obs_dim)
+
+
+def _model(novelty, obs_dim: int) -> NoveltyModel:
     if novelty.model == "rnd":
         return RNDNovelty(obs_dim, hidden_sizes=tuple(novelty.hidden_sizes), embedding_dim=novelty.embedding_dim)
     if novelty.model == "simhash":
