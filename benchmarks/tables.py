@@ -357,7 +357,10 @@ def _sparse_task(rec: dict) -> str:
     sets = dict(o.split("=", 1) for o in rec.get("overrides", []) if "=" in o)
     threshold = env.get("sparse_threshold") or sets.get("env.sparse_threshold") or 5
     steps = env.get("max_episode_steps") or sets.get("env.max_episode_steps") or 1000
-    return f"x > {float(threshold):g}, {int(steps)} steps"
+    features = ((rec.get("resolved_config") or {}).get("novelty") or {}).get("features")
+    seen = "" if features is None else f"; novelty on features {features[0]}-{features[-1]}" if (
+        features == list(range(features[0], features[-1] + 1))) else f"; novelty on features {features}"
+    return f"x > {float(threshold):g}, {int(steps)} steps{seen}"
 
 
 def sparse_screen(tags: tuple[str, ...] = ("sparse_cheetah_screen_500k",)) -> str:
@@ -657,7 +660,8 @@ def blocks() -> dict[str, str]:
         "update_threads": update_threads(),
         "sparse_cheetah_screen": sparse_screen(),
         "sparse_cheetah_hard_screen": sparse_screen(("sparse_cheetah100_screen_1M", "sparse_cheetah100_x10_screen_1M",
-                                                     "sparse_cheetah_x20_screen_1M")),
+                                                     "sparse_cheetah_x20_screen_1M",
+                                                     "sparse_cheetah_x20_nox_screen_1M")),
         "sparse_reach_cheetah": sparse_reach(),
         "segment_layouts": segment_layouts(),
         "sparse_distance_x20": sparse_distance("sparse_cheetah_x20_screen_1M"),
