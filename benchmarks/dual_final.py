@@ -55,6 +55,12 @@ SHIPPED: dict[str, tuple[tuple[str, str], tuple[str, str]]] = {
     "humanoid": (("1M_final_humanoid", "trpo_humanoid"), ("1M_final_screen", "dual_humanoid_synckl")),
 }
 
+# Shipped runs made before their config last changed: task -> (the side, the overrides that give the
+# settings they ran with). configs/dual_humanoid.yaml took Humanoid's TRPO settings after its runs.
+SHIPPED_BEFORE: dict[str, tuple[str, tuple[str, ...]]] = {
+    "humanoid": ("dual", ("env.normalize_reward=false", "trpo.kl_per_action_dim=false")),
+}
+
 # The TRPO runs every candidate below was screened against (the shipped TRPO of 2026-12-15 to 2026-12-17):
 # a candidate's Dual runs were made on the task configs of those dates, so they keep that baseline when a
 # task's shipped TRPO config changes (a task's own config, such as Hopper's critic fit).

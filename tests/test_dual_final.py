@@ -146,10 +146,20 @@ def test_each_screened_candidate_run_recorded_its_screen_settings():
 def test_each_shipped_run_recorded_the_config_a_user_gets_today():
     """Every run SHIPPED names (TRPO's and Dual's, every seed in benchmarks/results/) was made with the
     settings of configs/{trpo,dual}_<task>.yaml as they stand now, up to the evaluation protocol
-    (recorded_config.py)."""
+    (recorded_config.py), or, for the runs SHIPPED_BEFORE names, with exactly the settings it says."""
     for task, runs in dual_final.SHIPPED.items():
-        for (tag, stem), config in zip(runs, (f"trpo_{task}", f"dual_{task}")):
+        for (tag, stem), side in zip(runs, ("trpo", "dual")):
+            before_side, overrides = dual_final.SHIPPED_BEFORE.get(task, (None, ()))
+            overrides = overrides if before_side == side else ()
             paths = sorted((ROOT / "benchmarks" / "results" / "learning" / tag).glob(f"{stem}_s*.json"))
             assert paths, (tag, stem)
             for path in paths:
-                assert mismatches(path, ROOT / "configs" / f"{config}.yaml") == [], path
+                assert mismatches(path, ROOT / "configs" / f"{side}_{task}.yaml", overrides) == [], path
+
+
+def test_shipped_before_names_a_real_difference():
+    """SHIPPED_BEFORE's runs do differ from today's file (else the entry is stale)."""
+    for task, (side, _) in dual_final.SHIPPED_BEFORE.items():
+        tag, stem = dual_final.SHIPPED[task][("trpo", "dual").index(side)]
+        path = sorted((ROOT / "benchmarks" / "results" / "learning" / tag).glob(f"{stem}_s*.json"))[0]
+        assert mismatches(path, ROOT / "configs" / f"{side}_{task}.yaml") != []
