@@ -160,6 +160,38 @@ def results_dense() -> str:
     return "\n".join(lines)
 
 
+HELDOUT_DENSE_TAG = "1M_heldout"  # the shipped dense configs on seeds 10-14, which no choice looked at
+HELDOUT_DENSE_SEEDS = tuple(range(10, 15))
+
+
+def heldout_dense(tag: str = HELDOUT_DENSE_TAG, seeds: tuple[int, ...] = HELDOUT_DENSE_SEEDS) -> str:
+    """The shipped dense configs (``trpo_<task>``, ``dual_<task>``) on held-out seeds: per task each seed's
+    final return, the means with 95% intervals, Dual's change against TRPO on the seeds both have, and the
+    dense rule (Dual's mean >= TRPO's - 5%), judged only once both sides have every seed."""
+    lines = [f"| task (seeds {_seeds(seeds)}, no choice looked at them) | TRPO final per seed | Dual final per seed "
+             "| TRPO | Dual TRPO | Dual vs TRPO | Dual ≥ TRPO − 5% | last-5: Dual vs TRPO |",
+             "| --- |" + " --- |" * 7]
+    any_run = False
+    for task, name in TASK_NAMES.items():
+        t, d = load(LEARNING / tag, f"trpo_{task}"), load(LEARNING / tag, f"dual_{task}")
+        t = {s: r for s, r in t.items() if s in seeds}
+        d = {s: r for s, r in d.items() if s in seeds}
+        any_run = any_run or bool(t or d)
+        shared = sorted(set(t) & set(d))
+        tf, df = [final(t[s]) for s in shared], [final(d[s]) for s in shared]
+        if len(shared) == len(seeds):
+            goal = "yes" if statistics.mean(df) >= 0.95 * statistics.mean(tf) else "**no**"
+        else:
+            goal = f"open ({len(shared)} of {len(seeds)} seeds)"
+        per = lambda runs: ", ".join(f"{final(runs[s]):.0f}" for s in sorted(runs)) or "—"
+        lines.append(f"| {name} | {per(t)} | {per(d)} | {_cell([final(r) for r in t.values()])} "
+                     f"| {_cell([final(r) for r in d.values()])} | {_change(df, tf)} | {goal} "
+                     f"| {_change([last5(d[s]) for s in shared], [last5(t[s]) for s in shared])} |")
+    if not any_run:
+        return f"No runs under `benchmarks/results/learning/{tag}/` yet."
+    return "\n".join(lines)
+
+
 def results_dense_last5() -> str:
     """The same runs scored by the mean of their last five evaluations (the last 250k frames), every seed."""
     runs = shipped_runs()
@@ -643,6 +675,7 @@ def blocks() -> dict[str, str]:
     out.update({
         "results_dense": results_dense(),
         "results_dense_last5": results_dense_last5(),
+        "heldout_dense": heldout_dense(),
         "results_aggregate": aggregate_sentence(),
         "results_sparse": results_sparse(),
         "dual_final_shipped": _dual_final(sources="shipped")[0],

@@ -36,3 +36,30 @@ def test_iqm_band_and_mean_ci_are_reproducible_and_bracket_the_point():
     m, low, high = tables.mean_ci([1.0, 2.0, 3.0])
     assert m == 2.0 and low <= m <= high
     assert tables._seeds([0, 1, 2, 4, 5, 7]) == "0-2,4-5,7"
+
+
+def _record(final_return: float, curve: list[float]) -> dict:
+    return {"summary": {"final_eval_return_mean": final_return},
+            "eval_curve": [{"eval_return": v} for v in curve]}
+
+
+def test_heldout_dense_judges_the_rule_only_on_every_seed(tmp_path, monkeypatch):
+    monkeypatch.setattr(tables, "LEARNING", tmp_path)
+    folder = tmp_path / "held"
+    folder.mkdir()
+    write = lambda stem, seed, value: (folder / f"{stem}_s{seed}.json").write_text(
+        json.dumps(_record(value, [value] * 5)))
+    for seed, (t, d) in zip((10, 11), ((1000, 960), (1000, 940))):  # Dual 950 = TRPO - 5%: met
+        write("trpo_hopper", seed, t)
+        write("dual_hopper", seed, d)
+    for seed, (t, d) in zip((10, 11), ((1000, 949), (1000, 949))):  # 949 < 950: not met
+        write("trpo_walker", seed, t)
+        write("dual_walker", seed, d)
+    write("trpo_halfcheetah", 10, 500)  # one side, one seed: open
+    rows = {line.split(" | ")[0].strip("| "): line for line in
+            tables.heldout_dense("held", seeds=(10, 11)).splitlines()[2:]}
+    assert rows["Hopper-v5"].split(" | ")[6] == "yes"
+    assert rows["Walker2d-v5"].split(" | ")[6] == "**no**"
+    assert rows["HalfCheetah-v5"].split(" | ")[6] == "open (0 of 2 seeds)"
+    assert "960, 940" in rows["Hopper-v5"] and "-5%" in rows["Hopper-v5"]
+    assert tables.heldout_dense("nothing", seeds=(10, 11)).startswith("No runs")
