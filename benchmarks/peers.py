@@ -1,4 +1,4 @@
-"""Our TRPO against sb3-contrib's TRPO, side by side (about 470 lines: two implementations' runners,
+"""Our TRPO against sb3-contrib's TRPO, side by side (about 510 lines: two implementations' runners,
 the zoo's hyperparameters and the table, which one command reproduces).
 
     python -m benchmarks.peers --budget 100k                        # ours + sb3 defaults, seeds 0 1 2, 8 tasks
@@ -9,6 +9,8 @@ the zoo's hyperparameters and the table, which one command reproduces).
                                                                     # against tag 100k's sb3 runs
     python -m benchmarks.peers --tag tiny --frames 4096 --tasks Hopper-v5 --seeds 0 \\
         --sb3-set n_steps=512                                       # what tests/test_peers.py runs
+    python -m benchmarks.peers --tag sparse_cartpole_heldout_3M --frames 3006464 --sides sb3 \\
+        --tasks cartpole-swingup_sparse --sb3-action-repeat 4 --seeds 10  # a dm-control task, action repeat 4
 
 Sides (``--sides``):
 
@@ -39,6 +41,13 @@ Same seeds, same frames, same evaluation for every side:
   ``RunningObservationNorm``; sb3_zoo: the training ``VecNormalize``'s ``obs_rms``, clip 10,
   not updated). sb3's ``predict`` clips actions to the bounds, as ours does.
 * sb3 runs in this process with ``torch.set_num_threads(1)`` (ours: ``torch_threads: 1``).
+* The sb3 sides take any task our side takes, through the gymnasium copy our collection batches
+  (:func:`curiosity_rl.envs.base_env.gymnasium_copy`): a gymnasium id, or a dm-control
+  ``domain-task`` (``cartpole-swingup_sparse``, the flat observation of
+  :class:`~curiosity_rl.envs.dm_control.DMControlGymnasium`). ``--sb3-action-repeat K`` holds each
+  sb3 action for K simulator steps (:class:`~curiosity_rl.envs.action_repeat.ActionRepeat`, ours'
+  ``env.action_repeat``); ``--frames`` still counts simulator steps, so sb3 learns ``frames / K``
+  policy steps and the budget must be a multiple of ``K * n_steps * n_envs``.
 
 One JSON per run, ``benchmarks/results/peers/<tag>/<side>_<task>_s<seed>.json``, written as
 each run finishes; a run whose JSON exists is skipped, so ``nohup`` + restart is safe (an
@@ -153,9 +162,25 @@ def sb3_hyperparameters(side: str, task: str, overrides: dict | None = None) -> 
     return hp
 
 
-def sb3_batch(hp: dict) -> int:
-    """Frames per sb3 rollout: ``n_steps * n_envs`` (TRPO's default n_steps is 2048)."""
-    return int(hp.get("n_steps", 2048)) * int(hp.get("n_envs", 1))
+def sb3_batch(hp: dict, action_repeat: int = 1) -> int:
+    """Simulator frames per sb3 rollout: ``n_steps * n_envs * action_repeat`` (TRPO's default n_steps is 2048)."""
+    return int(hp.get("n_steps", 2048)) * int(hp.get("n_envs", 1)) * int(action_repeat)
+
+
+def sb3_env_factory(task: str, env_kwargs: dict | None = None, action_repeat: int = 1):
+    """A callable making one gymnasium copy of ``task`` as our side's collection does: a registered
+    gymnasium id (``Sparse<Task>-v5`` included) through ``gymnasium.make(task, **env_kwargs)``, any
+    other name as a dm-control ``domain-task``; each wrapped in ``ActionRepeat(action_repeat)``."""
+    import gymnasium
+
+    import curiosity_rl.envs  # noqa: F401  (registers the Sparse<Task>-v5 ids)
+    from curiosity_rl.envs.base_env import gymnasium_copy
+
+    backend = "gym" if task in gymnasium.registry else "dmc"
+    if backend == "dmc" and env_kwargs:
+        raise SystemExit(f"error: --sb3-env-set {sorted(env_kwargs)}: options for gymnasium ids only, "
+                         f"not the dm-control task {task!r}")
+    return gymnasium_copy(backend, task, None, int(action_repeat), dict(env_kwargs or {}) or None)
 
 
 def ours_batch(overrides: list[str]) -> int:
@@ -202,14 +227,10 @@ def run_ours(task: str, seed: int, frames: int, run_dir: Path, overrides: list[s
 
 # --------------------------------------------------------------------------- sb3 sides
 def _evaluate_sb3(model, task: str, seed: int, obs_rms_normalize=None, episodes: int = EVAL_EPISODES,
-                  env_kwargs: dict | None = None) -> dict:
-    """Deterministic episodes on a fresh env (``gymnasium.make(task, **env_kwargs)``) seeded once with
-    ``seed + EVAL_SEED_OFFSET``."""
-    import gymnasium as gym
-
-    import curiosity_rl.envs  # noqa: F401  (registers the Sparse<Task>-v5 ids)
-
-    env = gym.make(task, **(env_kwargs or {}))
+                  env_kwargs: dict | None = None, action_repeat: int = 1) -> dict:
+    """Deterministic episodes on a fresh env (:func:`sb3_env_factory`'s) seeded once with
+    ``seed + EVAL_SEED_OFFSET``; lengths count policy steps."""
+    env = sb3_env_factory(task, env_kwargs, action_repeat)()
     returns, lengths = [], []
     obs, _ = env.reset(seed=seed + EVAL_SEED_OFFSET)
     for _ in range(episodes):
@@ -229,15 +250,17 @@ def _evaluate_sb3(model, task: str, seed: int, obs_rms_normalize=None, episodes:
 
 
 def run_sb3(side: str, task: str, seed: int, frames: int, overrides: dict | None = None,
-            log_dir: Path | None = None, env_kwargs: dict | None = None) -> dict:
-    """Train sb3-contrib TRPO (defaults or the zoo's) for exactly ``frames`` and evaluate it.
+            log_dir: Path | None = None, env_kwargs: dict | None = None, action_repeat: int = 1) -> dict:
+    """Train sb3-contrib TRPO (defaults or the zoo's) for exactly ``frames`` simulator steps and evaluate it.
 
     ``env_kwargs`` go to ``gymnasium.make`` for training and evaluation, e.g. a ``Sparse<Task>-v5``'s
     ``threshold`` and ``max_episode_steps`` (ours takes the same as ``env.sparse_threshold`` and
-    ``env.max_episode_steps``).
+    ``env.max_episode_steps``). ``action_repeat``: each action held for that many simulator steps
+    (``frames / action_repeat`` policy steps are learned).
 
     ``log_dir``: where sb3's logger writes its per-iteration ``progress.csv`` (none by default);
     ``benchmarks/trpo_dynamics.py`` reads it."""
+    import gymnasium
     import torch
     from sb3_contrib import TRPO
     from stable_baselines3.common.env_util import make_vec_env
@@ -251,7 +274,11 @@ def run_sb3(side: str, task: str, seed: int, frames: int, overrides: dict | None
     torch.set_num_threads(1)
     kwargs = {k: v for k, v in hp.items() if k not in ("normalize", "n_envs", "policy")}
     t0 = time.perf_counter()
-    venv = make_vec_env(task, n_envs=int(hp["n_envs"]), seed=seed, env_kwargs=dict(env_kwargs or {}))
+    repeat = int(action_repeat)
+    if repeat == 1 and task in gymnasium.registry:
+        venv = make_vec_env(task, n_envs=int(hp["n_envs"]), seed=seed, env_kwargs=dict(env_kwargs or {}))
+    else:
+        venv = make_vec_env(sb3_env_factory(task, env_kwargs, repeat), n_envs=int(hp["n_envs"]), seed=seed)
     if hp["normalize"]:
         venv = VecNormalize(venv, gamma=hp.get("gamma", 0.99))  # the zoo: normalize_kwargs gamma = algo's
     model = TRPO(hp["policy"], venv, seed=seed, verbose=0, device="cpu", **kwargs)
@@ -260,13 +287,15 @@ def run_sb3(side: str, task: str, seed: int, frames: int, overrides: dict | None
 
         model.set_logger(configure(str(log_dir), ["csv"]))
     t1 = time.perf_counter()
-    model.learn(total_timesteps=frames)
+    if frames % repeat:
+        raise ValueError(f"frames {frames} is not a multiple of the action repeat {repeat}")
+    model.learn(total_timesteps=frames // repeat)
     train_time = time.perf_counter() - t1
     normalize = None
     if hp["normalize"]:
         venv.training = False  # frozen statistics from here on
         normalize = venv.normalize_obs
-    ev = _evaluate_sb3(model, task, seed, normalize, env_kwargs=env_kwargs)
+    ev = _evaluate_sb3(model, task, seed, normalize, env_kwargs=env_kwargs, action_repeat=repeat)
     total = time.perf_counter() - t0
     # the values the model actually used (defaults included)
     used = {k: getattr(model, k) for k in ("n_steps", "batch_size", "gamma", "gae_lambda", "cg_max_steps",
@@ -280,18 +309,20 @@ def run_sb3(side: str, task: str, seed: int, frames: int, overrides: dict | None
     venv.close()
     return {
         "side": side, "task": task, "seed": seed, "frames_requested": frames,
-        "frames": int(model.num_timesteps), "batch_frames": sb3_batch(hp),
+        "frames": int(model.num_timesteps) * repeat, "batch_frames": sb3_batch(hp, repeat),
+        "action_repeat": repeat, "policy_steps": int(model.num_timesteps),
         "hyperparameters": {"given": hp, "used": used}, "env_kwargs": dict(env_kwargs or {}),
         "eval_episodes": len(ev["returns"]), "eval_seed": seed + EVAL_SEED_OFFSET,
         "eval_returns": ev["returns"], "eval_lengths": ev["lengths"],
         "eval_return_mean": sum(ev["returns"]) / len(ev["returns"]),
         "train_wall_time_s": round(train_time, 3), "total_wall_time_s": round(total, 3),
-        "fps": round(model.num_timesteps / train_time, 1),
+        "fps": round(model.num_timesteps * repeat / train_time, 1),
     }
 
 
 # --------------------------------------------------------------------------- driver
-def check_budget(frames: int, sides: list[str], tasks: list[str], sb3_set: dict, ours_set: list[str]) -> None:
+def check_budget(frames: int, sides: list[str], tasks: list[str], sb3_set: dict, ours_set: list[str],
+                 sb3_action_repeat: int = 1) -> None:
     batches = {}
     if "ours" in sides:
         batches["ours"] = ours_batch(ours_set)
@@ -300,7 +331,7 @@ def check_budget(frames: int, sides: list[str], tasks: list[str], sb3_set: dict,
             for task in tasks:
                 hp = sb3_hyperparameters(side, task, sb3_set)
                 if hp is not None:
-                    batches[f"{side} {task}"] = sb3_batch(hp)
+                    batches[f"{side} {task}"] = sb3_batch(hp, sb3_action_repeat)
     lcm = 1
     for b in batches.values():
         lcm = lcm * b // math.gcd(lcm, b)
@@ -313,12 +344,12 @@ def check_budget(frames: int, sides: list[str], tasks: list[str], sb3_set: dict,
 def run_all(tag: str, frames: int, seeds: list[int], tasks: list[str], sides: list[str],
             sb3_set: dict | None = None, ours_set: list[str] | None = None,
             results: Path | None = None, runs: Path | None = None, log=print,
-            sb3_env: dict | None = None) -> list[Path]:
+            sb3_env: dict | None = None, sb3_action_repeat: int = 1) -> list[Path]:
     """Run every missing (seed, task, side), seeds outermost; return the JSON paths written."""
     sb3_set, ours_set = dict(sb3_set or {}), list(ours_set or [])
     results = results or RESULTS / tag
     runs = runs or RUNS / tag
-    check_budget(frames, sides, tasks, sb3_set, ours_set)
+    check_budget(frames, sides, tasks, sb3_set, ours_set, sb3_action_repeat)
     info = machine()
     written = []
     for seed in seeds:
@@ -333,9 +364,11 @@ def run_all(tag: str, frames: int, seeds: list[int], tasks: list[str], sides: li
                 if side == "ours":
                     record = run_ours(task, seed, frames, runs / f"ours_{task}_s{seed}", ours_set)
                 else:
-                    record = run_sb3(side, task, seed, frames, sb3_set, env_kwargs=sb3_env)
+                    record = run_sb3(side, task, seed, frames, sb3_set, env_kwargs=sb3_env,
+                                     action_repeat=sb3_action_repeat)
                 record.update(tag=tag, date=_dt.datetime.now().isoformat(timespec="seconds"),
-                              machine=info, overrides={"sb3": sb3_set, "ours": ours_set, "sb3_env": dict(sb3_env or {})})
+                              machine=info, overrides={"sb3": sb3_set, "ours": ours_set, "sb3_env": dict(sb3_env or {}),
+                                                       "sb3_action_repeat": sb3_action_repeat})
                 write_json(path, record)
                 written.append(path)
                 log(f"    -> {record['eval_return_mean']:.1f} (frames {record['frames']}, "
@@ -437,6 +470,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--sb3-env-set", nargs="*", default=[], metavar="KEY=VALUE",
                    help="gymnasium.make options of the sb3 sides' task (e.g. threshold=20 max_episode_steps=100 "
                         "for a Sparse<Task>-v5; give ours the same through --ours-set env.*)")
+    p.add_argument("--sb3-action-repeat", type=int, default=1, metavar="K",
+                   help="the sb3 sides hold each action for K simulator steps (ours: --ours-set env.action_repeat=K)")
     p.add_argument("--ours-set", nargs="*", default=[], metavar="KEY=VALUE",
                    help="extra scripts/train.py overrides for our side")
     p.add_argument("--results-dir", type=Path, help="default benchmarks/results/peers/<tag>")
@@ -451,11 +486,14 @@ def main(argv: list[str] | None = None) -> int:
         p.error("give --budget or --tag (with --frames)")
     frames = args.frames if args.frames is not None else BUDGETS.get(args.budget or tag)
     results = args.results_dir or RESULTS / tag
+    if args.sb3_action_repeat < 1:
+        p.error(f"--sb3-action-repeat must be >= 1, got {args.sb3_action_repeat}")
     if not args.table:
         if frames is None:
             p.error("--frames is needed for a custom --tag")
         run_all(tag, frames, args.seeds, args.tasks, args.sides, parse_sets(args.sb3_set), args.ours_set,
-                results, args.runs_dir, log=lambda s: print(s, flush=True), sb3_env=parse_sets(args.sb3_env_set))
+                results, args.runs_dir, log=lambda s: print(s, flush=True), sb3_env=parse_sets(args.sb3_env_set),
+                sb3_action_repeat=args.sb3_action_repeat)
     records = load_results(results)
     if args.against:
         try:

@@ -493,35 +493,52 @@ def segment_layouts(prefix: str = "100k_layout_", seeds: tuple[int, ...] = (0, 1
     return "\n".join(lines)
 
 
-def heldout_sparse(tag: str, rows: list[tuple[str, str]], threshold: float, reference: str,
-                   seeds: tuple[int, ...] = tuple(range(10, 18))) -> str:
+def heldout_sparse(tag: str, rows: list[tuple[str, str]], threshold: float, reference: str | tuple[str, ...],
+                   seeds: tuple[int, ...] = tuple(range(10, 18)), peer: tuple[str, str] | None = None) -> str:
     """A sparse task on held-out seeds (``benchmarks.learning`` runs of ``tag``): per (label, run stem) of
     ``rows``, each seed's final and best evaluation, the seeds ending at or above ``threshold``, the
     seeds whose final fell below half their best, and the one-sided Fisher exact p of ending above the
-    threshold on more seeds than the row labelled ``reference``."""
+    threshold on more seeds than the row labelled ``reference`` (one column per label when a tuple). ``peer`` (task, label): sb3-contrib's
+    runs of ``task`` under ``benchmarks/results/peers/<tag>/`` as one more row (final only: sb3 is
+    evaluated once, at the end)."""
     from scipy.stats import fisher_exact
 
     from benchmarks.dual_sparse import best
 
-    found = {label: load(LEARNING / tag, stem) for label, stem in rows}
+    found = {label: {s: (final(r), best(r)) for s, r in load(LEARNING / tag, stem).items() if s in seeds}
+             for label, stem in rows}
+    if peer is not None:
+        task, label = peer
+        found[label] = {r["seed"]: (float(r["eval_return_mean"]), None) for r in peers.load_results(RESULTS / "peers" / tag)
+                        if r["side"] == "sb3" and r["task"] == task and r["seed"] in seeds}
     if not any(found.values()):
         return f"No runs under `benchmarks/results/learning/{tag}/` yet."
-    wins = {label: sum(final(r) >= threshold for r in runs.values()) for label, runs in found.items()}
+    references = (reference,) if isinstance(reference, str) else tuple(reference)
     lines = [f"| config (seeds {seeds[0]}-{seeds[-1]}, no choice looked at them) | seeds run | final per seed "
-             f"| best per seed | final ≥ {threshold:g} | final < best / 2 | against {reference}: one-sided Fisher p |",
-             "| --- |" + " --- |" * 6]
+             f"| best per seed | final ≥ {threshold:g} | final < best / 2 | "
+             + " | ".join(f"against {r}: one-sided Fisher p" for r in references) + " |",
+             "| --- |" + " --- |" * (5 + len(references))]
     for label, runs in found.items():
-        got = [s for s in seeds if s in runs]
-        lost = sum(final(runs[s]) < best(runs[s]) / 2 for s in got)
-        p = "—"
-        if label != reference and found.get(reference):
-            ref = found[reference]
-            shared = [s for s in got if s in ref]
-            a, b = sum(final(runs[s]) >= threshold for s in shared), sum(final(ref[s]) >= threshold for s in shared)
-            n = len(shared)
-            p = f"{fisher_exact([[a, n - a], [b, n - b]], alternative='greater')[1]:.3f} ({a}/{n} against {b}/{n})" if n else "—"
-        lines.append(f"| `{label}` | {len(got)} | {', '.join(f'{final(runs[s]):.0f}' for s in got)} "
-                     f"| {', '.join(f'{best(runs[s]):.0f}' for s in got)} | {wins[label]} of {len(got)} | {lost} | {p} |")
+        got = sorted(runs)
+        name = f"`{label}`" if "/" in label else label
+        if not got:
+            lines.append(f"| {name} | 0 | not run | — | — | — | " + " | ".join("—" for _ in references) + " |")
+            continue
+        bests = [runs[s][1] for s in got]
+        wins = sum(runs[s][0] >= threshold for s in got)
+        lost = "—" if None in bests else sum(runs[s][0] < runs[s][1] / 2 for s in got)
+        ps = []
+        for ref_label in references:
+            ref = found.get(ref_label)
+            shared = [s for s in got if s in (ref or {})]
+            if label == ref_label or not shared:
+                ps.append("—")
+                continue
+            a, b, n = sum(runs[s][0] >= threshold for s in shared), sum(ref[s][0] >= threshold for s in shared), len(shared)
+            ps.append(f"{fisher_exact([[a, n - a], [b, n - b]], alternative='greater')[1]:.3f} ({a}/{n} against {b}/{n})")
+        best_cell = "—" if None in bests else ", ".join(f"{b:.0f}" for b in bests)
+        lines.append(f"| {name} | {len(got)} | {', '.join(f'{runs[s][0]:.0f}' for s in got)} "
+                     f"| {best_cell} | {wins} of {len(got)} | {lost} | " + " | ".join(ps) + " |")
     return "\n".join(lines)
 
 
@@ -701,7 +718,8 @@ def blocks() -> dict[str, str]:
         "sparse_heldout_cartpole": heldout_sparse(
             "sparse_cartpole_heldout_3M", [("sparse/dual_cartpole_ar4", "dual_cartpole_ar4"),
                                            ("sparse/trpo_cartpole_ar4", "trpo_cartpole_ar4")],
-            threshold=600, reference="sparse/trpo_cartpole_ar4"),
+            threshold=600, reference=("sparse/trpo_cartpole_ar4", "sb3-contrib TRPO"),
+            peer=("cartpole-swingup_sparse", "sb3-contrib TRPO")),
     })
     return out
 

@@ -100,3 +100,30 @@ def test_sb3_side_takes_the_sparse_tasks_options(tmp_path):
     rec = json.loads((results / "sb3_SparseHalfCheetah-v5_s0.json").read_text())
     assert rec["env_kwargs"] == {"threshold": 1000, "max_episode_steps": 50}
     assert rec["eval_lengths"] == [50] * 10 and rec["eval_returns"] == [0.0] * 10
+
+
+def test_sb3_side_runs_a_dm_control_task_with_an_action_repeat(tmp_path):
+    """A dm-control ``domain-task`` reaches sb3 through our gymnasium copy, each action held for 4
+    simulator steps: --frames counts simulator steps (1024 = 256 policy steps), the 1000-step
+    cartpole episode is 250 policy steps, and the record says so."""
+    results = tmp_path / "results"
+    proc = _run_cli("--tag", "dmc", "--frames", "1024", "--tasks", "cartpole-swingup_sparse", "--seeds", "0",
+                    "--sides", "sb3", "--sb3-set", "n_steps=256", "--sb3-action-repeat", "4",
+                    "--results-dir", str(results), "--runs-dir", str(tmp_path / "runs"))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    rec = json.loads((results / "sb3_cartpole-swingup_sparse_s0.json").read_text())
+    assert (rec["frames"], rec["policy_steps"], rec["action_repeat"], rec["batch_frames"]) == (1024, 256, 4, 1024)
+    assert rec["eval_lengths"] == [250] * 10
+    assert all(0.0 <= r <= 1000.0 for r in rec["eval_returns"])
+    assert rec["overrides"]["sb3_action_repeat"] == 4
+
+
+def test_sb3_budget_counts_simulator_frames_under_an_action_repeat():
+    peers.check_budget(8192, ["sb3"], ["cartpole-swingup_sparse"], {}, [], sb3_action_repeat=4)
+    with pytest.raises(SystemExit, match="not a multiple"):  # 4096 frames = 1024 policy steps < one rollout
+        peers.check_budget(4096, ["sb3"], ["cartpole-swingup_sparse"], {}, [], sb3_action_repeat=4)
+
+
+def test_sb3_env_options_are_refused_on_a_dm_control_task():
+    with pytest.raises(SystemExit, match="gymnasium ids only"):
+        peers.sb3_env_factory("cartpole-swingup_sparse", {"threshold": 20})

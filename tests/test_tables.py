@@ -40,7 +40,7 @@ def test_iqm_band_and_mean_ci_are_reproducible_and_bracket_the_point():
 
 def _record(final_return: float, curve: list[float]) -> dict:
     return {"summary": {"final_eval_return_mean": final_return},
-            "eval_curve": [{"eval_return": v} for v in curve]}
+            "eval_curve": [{"frames": 1000 * (i + 1), "eval_return": v} for i, v in enumerate(curve)]}
 
 
 def test_heldout_dense_judges_the_rule_only_on_every_seed(tmp_path, monkeypatch):
@@ -63,3 +63,25 @@ def test_heldout_dense_judges_the_rule_only_on_every_seed(tmp_path, monkeypatch)
     assert rows["HalfCheetah-v5"].split(" | ")[6] == "open (0 of 2 seeds)"
     assert "960, 940" in rows["Hopper-v5"] and "-5%" in rows["Hopper-v5"]
     assert tables.heldout_dense("nothing", seeds=(10, 11)).startswith("No runs")
+
+
+def test_heldout_sparse_adds_the_sb3_peer_and_counts_fisher_against_the_reference(tmp_path, monkeypatch):
+    monkeypatch.setattr(tables, "LEARNING", tmp_path / "learning")
+    monkeypatch.setattr(tables, "RESULTS", tmp_path)
+    (tmp_path / "learning" / "held").mkdir(parents=True)
+    (tmp_path / "peers" / "held").mkdir(parents=True)
+    for seed in range(10, 18):
+        curve = [0.0, 700.0, 650.0]
+        (tmp_path / "learning" / "held" / f"dual_s{seed}.json").write_text(json.dumps(_record(650.0, curve)))
+        (tmp_path / "learning" / "held" / f"trpo_s{seed}.json").write_text(
+            json.dumps(_record(0.0 if seed < 16 else 700.0, [0.0, 700.0 if seed >= 16 else 0.0])))
+        if seed < 12:
+            (tmp_path / "peers" / "held" / f"sb3_task_s{seed}.json").write_text(json.dumps(
+                {"side": "sb3", "task": "task", "seed": seed, "eval_return_mean": 10.0}))
+    rows = tables.heldout_sparse("held", [("x/dual", "dual"), ("x/trpo", "trpo")], threshold=600,
+                                 reference=("x/trpo", "sb3"), peer=("task", "sb3")).splitlines()[2:]
+    dual, trpo, sb3 = (row.strip(" |").split(" | ") for row in rows)
+    assert dual[4] == "8 of 8" and trpo[4] == "2 of 8" and dual[5] == "0"
+    assert dual[6] == "0.003 (8/8 against 2/8)"  # one-sided Fisher exact, 8/8 vs 2/8
+    assert dual[7] == "0.167 (2/2 against 0/2)"  # against sb3: only the seeds both have
+    assert sb3[1:6] == ["2", "10, 10", "—", "0 of 2", "—"] and sb3[7] == "—"
