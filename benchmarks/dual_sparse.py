@@ -19,7 +19,8 @@ frames, the ``configs/sparse/*_ar4`` configs, 10 final deterministic episodes): 
 reported there but not set as a goal.
 
 The goal, for each (Dual TRPO, TRPO) pair of :data:`PAIRS` (the two share every learner setting:
-the shipped 8192 frames per batch, and the 4096 of section 3's levers), on the seeds both have:
+the shipped 8192 frames per batch, and the 4096 of the seed-0 lever probes,
+``benchmarks/results/learning/probe_ar4_b4096/``), on the seeds both have:
 
 * ``ends_600``: the final return is >= 600 on >= 6 of 8 seeds (scaled: >= 3/4 of its seeds,
   and at least 8 seeds before the goal counts as met);
@@ -45,7 +46,8 @@ SOURCES: dict[str, tuple[str, str]] = {
     "TRPO-EXP RND (shipped, 8192)": ("sparse_ar4_3M_b8192", "trpo_rnd_cartpole_ar4"),
     SHIPPED_DUAL: ("sparse_ar4_3M_share025", "dual_cartpole_ar4"),
     "Dual TRPO, ESS guard 0.9 alone (session 9's config), 8192": ("sparse_ar4_3M_ess_b8192", "dual_cartpole_ar4"),
-    # 4096 frames per batch (section 3's levers; the shipped ar4 configs use 8192)
+    # 4096 frames per batch (the lever probes' batch, learning/probe_ar4_b4096/; the shipped ar4
+    # configs use 8192)
     "TRPO, 4096 frames per batch": ("sparse_ar4_3M", "trpo_cartpole_ar4"),
     "Dual TRPO + ESS guard, 4096": ("sparse_ar4_3M_ess", "dual_cartpole_ar4"),
     "Dual TRPO, report variant (sync every 10), 4096": ("sparse_ar4_3M", "dual_cartpole_ar4"),

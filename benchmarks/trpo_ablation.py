@@ -8,8 +8,9 @@
 At 1M (``CANDIDATES_1M``) the candidates are what rl-baselines3-zoo's tuned TRPO (``peers.py``
 ``ZOO``) does differently from configs/base.yaml as it is now (λ 0.95), one group each, plus all
 of them at once (``zoo``): the 1M goal asks for the best published TRPO figure, which our
-generic defaults miss by 21-30% (BENCHMARKS.md section 4, "TRPO at 1M frames on the generic
-defaults, 5 seeds", 2026-12-14).
+generic defaults miss by 21-30% (the 5-seed TRPO means of benchmarks/results/dual_final.md, runs
+``benchmarks/results/learning/1M_final/trpo_*``; the published figures:
+benchmarks/results/trpo_goals.md).
 
 Each candidate is configs/base.yaml's TRPO (the generic defaults, only ``env.name``
 changed, the protocol of ``python -m benchmarks.peers``: 100,352 frames, 10 deterministic evaluation
@@ -78,8 +79,8 @@ CANDIDATES_1M: dict[str, tuple[list[str], str]] = {
             "every zoo difference but the HalfCheetah-only trust region"),
     # Tianshou's MuJoCo TRPO (the published HalfCheetah/Humanoid figures) starts from log std -0.5;
     # Andrychowicz et al. 2020 ("What Matters in On-Policy RL", sec. 3.2) found a lower initial std
-    # better. Screened first against HalfCheetah's flips (BENCHMARKS.md section 4, "the HalfCheetah flip
-    # screen", 2026-12-14).
+    # better. Screened first against HalfCheetah's flips (benchmarks/results/gait_hc_flip_500k.json,
+    # gait_hc_flip_500k_std-0.5.json; runs: benchmarks/results/learning/hc_flip_500k*/).
     "std-0.5": (["model.init_log_std=-0.5"], "initial std exp(-0.5) = 0.61 instead of 1 (Tianshou's TRPO)"),
     # Humanoid-v5's actions are bounded to +-0.4: at std 1 about 69% of the sampled actions are
     # clipped at the start (std 0.61: 51%; std 0.37: 28%). Screened on Humanoid only.
@@ -94,7 +95,8 @@ CANDIDATES_1M: dict[str, tuple[list[str], str]] = {
 # gradient inverts (damping 0.1 added to it). In our units (a KL summed over the d dimensions) that
 # is max_kl 0.01 d AND cg_damping 0.1 d, exactly (the search direction is (H + 0.1 d I)^-1 g and the
 # step scales to a summed KL of 0.01 d). maxkl017 scaled only the first, so its steps were
-# larger than sb3-contrib's (its realized KL is ~0.046 summed: BENCHMARKS.md section 4, 2026-12-17).
+# larger than sb3-contrib's (its realized KL is ~0.046 summed: 0.0027 per dimension over its first 48
+# updates, benchmarks/results/trpo_dynamics/table.md, Humanoid-v5 seed 3).
 # Each "sb3kl<d>" row is meant for the task with d action dimensions.
 _SB3KL_TASKS = {3: "Hopper", 6: "Walker2d, HalfCheetah", 8: "Ant", 17: "Humanoid"}  # d -> tasks
 _SB3KL = {d: [f"trpo.max_kl={0.01 * d:.2f}", f"trpo.cg_damping={0.1 * d:.1f}"] for d in _SB3KL_TASKS}
@@ -112,7 +114,8 @@ CANDIDATES_1M.update({
     for name in ("critic20x128", "rscale", "batch2x1024", "cg25")
 })
 # Hopper-v5: trpo_hopper.yaml's critic fit with reward scaling, the zoo's two Hopper gains together
-# (each alone: the rscale and critic20x128 rows; the Hopper screen of BENCHMARKS.md section 4, 2026-12-20).
+# (each alone: the rscale and critic20x128 rows of benchmarks/results/trpo_ablation/1M/table.md,
+# Hopper-v5).
 CANDIDATES_1M["critic20x128-rscale"] = (_ZOO["critic20x128"][0] + _ZOO["rscale"][0],
                                         "Hopper's shipped critic fit + reward scaling (trpo_hopper.yaml + rscale)")
 # HalfCheetah's and Ant's shipped configs start from std 0.61 (trpo_halfcheetah.yaml, trpo_ant.yaml):

@@ -39,8 +39,9 @@ value:
   # 0.95 (sb3-contrib's and rl-baselines3-zoo's value), not trpo_mpi's 0.98: at 100k frames it puts
   # our median at or above sb3-contrib's default TRPO on all 8 MuJoCo tasks of benchmarks/peers.py
   # (5 of 8 with 0.98), though Hopper-v5 falls from 2854 to 1391, sb3-contrib 1275. Measured by
-  # benchmarks/trpo_ablation.py: BENCHMARKS.md section 4, "GAE λ 0.95 is the new generic default",
-  # 2026-12-14.
+  # benchmarks/trpo_ablation.py (benchmarks/results/trpo_ablation/100k/table.md) and peers.py
+  # (benchmarks/results/peers/100k/table.md; λ 0.98: peers/100k_lmbda098/table.md); BENCHMARKS.md,
+  # "TRPO against sb3-contrib".
   lmbda: 0.95
   lr: 1.0e-3
   epochs: 5

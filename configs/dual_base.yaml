@@ -14,8 +14,8 @@ novelty:
 # `dual.variant=report` runs the report's Algorithm 4 as first built. Besides the every-10 schedule,
 # a sync also happens whenever the mean KL(pi || mu) on the batch exceeds 0.01 (the divergence
 # bound): IQM of TRPO-normalised finals 1.01 with it against 0.80 without, 4 tasks, seeds 0-2
-# (BENCHMARKS.md section 5: the Hopper-v5 screen's "Dual actorsync" row, and "the divergence bound
-# `dual.sync_kl: 0.01` is the shipped default", 2026-12-14; benchmarks/results/dual_final.md).
+# (benchmarks/results/dual_screen_hopper.md, the "Dual actorsync" row; the 0.80: dual_final.md; the
+# 1.01, not tabulated: the synckl runs of benchmarks/results/learning/1M_final_screen/, seeds 0-2).
 dual:
   sync_critic: false
   sync_kl: 0.01

@@ -71,8 +71,8 @@ def test_pendulum_stretch_configs_are_the_cartpole_ones_with_the_task_swapped(al
 
 def test_only_halfcheetahs_and_ants_configs_start_from_the_smaller_std():
     """The per-task setting of configs/{trpo,dual}_halfcheetah.yaml and configs/trpo_ant.yaml
-    (BENCHMARKS.md section 4): initial std 0.61 there, base.yaml's 1 everywhere else (it costs
-    Hopper-v5 at 100k)."""
+    (BENCHMARKS.md, "TRPO against sb3-contrib"): initial std 0.61 there, base.yaml's 1 everywhere
+    else (it costs Hopper-v5 at 100k)."""
     base = load_config(str(CONFIGS[0].parent / "base.yaml"), [])
     assert base.model.init_log_std == 0.0
     for path in CONFIGS:

@@ -30,13 +30,16 @@ normaliser's statistics are shared by all copies. How the copies are stepped is 
   :class:`~torchrl.envs.SerialEnv`, so ``("next", "observation")`` is always the true
   last observation and no ``final_obs`` info has to be read and swapped at every step.
   One TensorDict per batched step instead of one per copy: collecting Hopper-v5 with
-  our actor and 8 copies ran at ~3,600 frames/s against ~2,500 for a ``SerialEnv``.
+  our actor and 8 copies (``collector.engine: auto``) runs at 3,882 frames/s, 0.83 of the
+  raw simulator's steps/s (TorchRL's collector on the same env and actor: 0.52).
   dm-control tasks join through :class:`~curiosity_rl.envs.dm_control.DMControlGymnasium`,
-  a gymnasium adapter with the flat observation layout of the serial path (walker-walk
-  TRPO end to end: 2,880 frames/s with 8 copies against 844 for one ``DMControlEnv``).
+  a gymnasium adapter with the flat observation layout of the serial path (walker-walk with
+  8 copies: collection at 0.84 of the raw simulator, TRPO end to end 2,298 frames/s).
+  Figures: BENCHMARKS.md, "Throughput".
 * ``"gym_async"``: the same copies in a :class:`gymnasium.vector.AsyncVectorEnv`, a worker
   process per copy, for hosts with cores to spare; the numbers of a run are the same as in
-  process (BENCHMARKS.md, "Where a collection batch goes", has the speed of each on a 2-core host).
+  process. On a 2-core host it collects Hopper-v5 at 0.52 of the raw simulator against 0.81
+  in process (BENCHMARKS.md, "Where a collection batch goes").
 * ``"serial"``: a :class:`~torchrl.envs.SerialEnv` of single envs.
 
 ``env.action_repeat = k > 1`` (the dm-control benchmarks' action repeat) wraps every

@@ -95,10 +95,10 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True, gamma: float | None
     if num_envs == 1:
         base = factory()
     elif mode in ("gym_sync", "gym_async"):
-        # Measured on this machine (1 core of real parallelism), Hopper-v5 random actions:
-        # gymnasium sync vector env in GymWrapper, 8 copies: 3,387 frames/s with SAME_STEP
-        # auto-reset, ~4,500 with auto-reset disabled; SerialEnv(8) 1,204; GymEnv(num_envs=8)
-        # (subprocesses) 2,343; raw gymnasium single env ~7,900 steps/s.
+        # Speed (BENCHMARKS.md, "Throughput" and "Where a collection batch goes"; Hopper-v5, our
+        # actor, 8 copies, a 2-core host): collection (``collector.engine: auto``) at 3,882
+        # frames/s, 0.83 of the raw simulator's steps/s; gym_async (a worker process per copy)
+        # at 0.52 of it against gym_sync's 0.81.
         # Auto-reset is disabled: TorchRL resets finished copies (``_reset`` mask ->
         # ``reset(options={"reset_mask": ...})``), and a copy stepped after its end without
         # a reset makes gymnasium raise instead of silently continuing.
@@ -107,11 +107,10 @@ def make_env(env_cfg: Any, seed: int, *, train: bool = True, gamma: float | None
     else:
         # SerialEnv rather than GymEnv(name, num_envs=n): GymEnv's vectorised form is a
         # gymnasium AsyncVectorEnv (spawned worker processes, ~3 s start-up per env, and a
-        # `if __name__ == "__main__"` guard needed in scripts). Measured on this 2-core
-        # machine, random-action rollouts of Hopper-v5 (500 steps after warm-up):
-        #   num_envs=2: GymEnv 1149 frames/s vs SerialEnv 2464 frames/s
-        #   num_envs=4: GymEnv 1742 frames/s vs SerialEnv 2610 frames/s
-        # (single GymEnv: 2963 frames/s). SerialEnv also works for dm-control.
+        # `if __name__ == "__main__"` guard needed in scripts), and on a 2-core host copies in
+        # worker processes collect at 0.52 of the raw simulator against 0.81 in process
+        # (gym_async against gym_sync, BENCHMARKS.md "Where a collection batch goes").
+        # SerialEnv also works for dm-control.
         base = SerialEnv(num_envs, factory)
 
     transforms: list[Transform] = []
