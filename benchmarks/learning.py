@@ -6,16 +6,17 @@
     python -m benchmarks.learning --tag sparse_ar4_3M --frames 3000000 --seeds 0 1 --set eval.final_episodes=10 \\
         --configs sparse/dual_cartpole_ar4                      # a config in a subfolder of configs/
 
-This is the repository's one multi-seed runner: each config's seeds are one sweep of
-:mod:`curiosity_rl.experiments.sweep` (``scripts/sweep.py``: Ray tasks, each a ``scripts/train.py``
+This is the repository's one multi-seed runner: each (config, seed) is a one-trial sweep of
+:mod:`curiosity_rl.experiments.sweep` (``scripts/sweep.py``: a Ray task running a ``scripts/train.py``
 process; local with ``--num-cpus`` CPUs, or ``--address`` of a cluster), with run directories
 ``runs/bench/<tag>/<config>/<algorithm>_<env>_s<seed>/``. What this script adds to a sweep is the
 benchmark record: when a run has finished, its summary, its evaluation curve from metrics.csv, the
 config it resolved and the overrides it was given are written to
-``benchmarks/results/learning/<tag>/<config>_s<seed>.json``, the files every table script reads.
-A (config, seed) whose record exists is not run again; rerunning the same command resumes the
-interrupted runs from their checkpoints (the sweep's rule), so it is safe to restart. Configs run
-one after another, each config's seeds side by side. Needs ``pip install -e .[experiments]`` (Ray).
+``benchmarks/results/learning/<tag>/<config>_s<seed>.json``, the files every table script reads,
+each as soon as its run ends. A (config, seed) whose record exists is not run again; rerunning the
+same command resumes the interrupted runs from their checkpoints (the sweep's rule), so it is safe
+to restart. Runs go one after another, config by config, seed by seed (run several commands side
+by side for parallel runs). Needs ``pip install -e .[experiments]`` (Ray).
 """
 from __future__ import annotations
 
@@ -87,10 +88,10 @@ def run(configs: list[str], seeds: list[int], frames: int, tag: str, overrides: 
             print_fn(f"skip {stem}_s{seed} (done)")
         if not todo:
             continue
-        trials = run_sweep(str(CONFIGS / f"{name}.yaml"), [], todo, runs / stem,
-                           fixed=[f"collector.total_frames={frames}", *overrides], address=address,
-                           num_cpus=num_cpus, print_fn=print_fn)
-        for seed, trial in zip(todo, trials):  # one trial per seed, in order (an empty grid)
+        for seed in todo:  # one sweep per seed, so that each record is written as its run ends
+            (trial,) = run_sweep(str(CONFIGS / f"{name}.yaml"), [], [seed], runs / stem,
+                                 fixed=[f"collector.total_frames={frames}", *overrides], address=address,
+                                 num_cpus=num_cpus, print_fn=print_fn)
             if trial.status == "failed":
                 failed += 1
                 continue

@@ -40,6 +40,9 @@ def test_each_config_and_seed_gets_a_record_and_a_rerun_skips_it(tmp_path):
         assert rec["resolved_config"]["seed"] == seed and rec["resolved_config"]["value"] == saved["value"]
         assert [p["frames"] for p in rec["eval_curve"]] == [256, 512]
         assert common.final(rec) == rec["summary"]["final_eval_return_mean"]
+    # each record is written as its run ends: seed 0's before seed 1's run started
+    started_1 = (tmp_path / "runs" / "tiny" / "base" / "trpo_Hopper-v5_s1" / "config.yaml").stat().st_mtime
+    assert (results / "base_s0.json").stat().st_mtime <= started_1
     again = _learning(tmp_path, "--configs", "base", "--seeds", "0", "1", "--set", *TINY)
     assert again.returncode == 0 and "skip base_s0 (done)" in again.stdout and "[sweep]" not in again.stdout
 
