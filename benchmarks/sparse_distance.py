@@ -31,7 +31,7 @@ from benchmarks.common import RESULTS, git_commit, machine  # noqa: E402
 def run_distances(run_dir: Path, episodes: int) -> dict:
     """Per-episode return, final x, furthest x and share of steps past the threshold of one run's final policy."""
     from curiosity_rl.envs.sparse import VIME_THRESHOLD
-    from curiosity_rl.experiments.evaluate import load_run, rollout_raw
+    from curiosity_rl.experiments.evaluate import load_run, rollout_raw, unnormalized
     from curiosity_rl.training.evaluation import EVAL_SEED_OFFSET
 
     run = load_run(run_dir)
@@ -41,11 +41,7 @@ def run_distances(run_dir: Path, episodes: int) -> dict:
            "frames": run.frames, "threshold": threshold, "episode_steps": limit, "episodes": []}
     for i in range(episodes):
         td, _ = rollout_raw(run, max_steps=limit, seed=run.cfg.seed + EVAL_SEED_OFFSET + i)
-        nxt = td["next", "observation"]
-        norm = run.obs_norm
-        if norm is not None:
-            nxt = nxt * norm["stats.var"].clamp_min(1e-8).sqrt() + norm["stats.mean"]
-        x = nxt[:, 0]
+        x = unnormalized(td["next", "observation"], run.obs_norm)[:, 0]
         out["episodes"].append({"return": float(td["next", "reward"].sum()), "final_x": float(x[-1]),
                                 "furthest_x": float(x.max()), "steps": int(x.numel()),
                                 "share_past": float((x > threshold).float().mean())})

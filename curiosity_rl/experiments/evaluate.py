@@ -19,7 +19,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["LoadedRun", "load_run", "rollout_raw", "evaluate_run", "main"]
+__all__ = ["LoadedRun", "load_run", "rollout_raw", "unnormalized", "evaluate_run", "main"]
 
 
 @dataclass
@@ -63,6 +63,14 @@ def load_run(run_dir: str | os.PathLike) -> LoadedRun:
     return LoadedRun(cfg, agent.policy, payload.get("obs_norm"), int(payload.get("frames", 0)), path)
 
 
+def unnormalized(obs, obs_norm: dict | None):
+    """``obs`` in the simulator's own units: a run's frozen running normalisation
+    (``obs_norm``, the state dict :func:`load_run` gives; None: none) undone."""
+    if obs_norm is None:
+        return obs
+    return obs * obs_norm["stats.var"].clamp_min(1e-8).sqrt() + obs_norm["stats.mean"]
+
+
 def rollout_raw(run: LoadedRun, exploration_type=None, max_steps: int = 1000, seed: int | None = None):
     """One episode of ``run``'s policy on its evaluation env (deterministic unless
     ``exploration_type`` says otherwise), with the observations un-normalised. ``seed``
@@ -88,10 +96,7 @@ def rollout_raw(run: LoadedRun, exploration_type=None, max_steps: int = 1000, se
             td = env.rollout(max_steps, run.policy)
     finally:
         env.close()
-    obs = td["observation"]
-    if run.obs_norm is not None:  # undo the run's (frozen) running normalisation
-        obs = obs * run.obs_norm["stats.var"].clamp_min(1e-8).sqrt() + run.obs_norm["stats.mean"]
-    return td, obs
+    return td, unnormalized(td["observation"], run.obs_norm)
 
 
 def evaluate_run(run_dir: str | os.PathLike, episodes: int = 10, seed: int | None = None,
