@@ -395,6 +395,10 @@ def _sparse_task(rec: dict) -> str:
     return f"x > {float(threshold):g}, {int(steps)} steps{seen}"
 
 
+# overrides a screen's table shows in its task column or not at all (the final evaluation's length)
+SCREEN_SHOWN = ("env.sparse_threshold", "env.max_episode_steps", "novelty.features", "eval.final_episodes")
+
+
 def sparse_screen(tags: tuple[str, ...] = ("sparse_cheetah_screen_500k",)) -> str:
     """Per run of sparse-task screening tags (``benchmarks.learning`` records): the task's threshold and
     episode length, the frames to the first evaluation above 0 (the policy reached the rewarded region at
@@ -402,16 +406,19 @@ def sparse_screen(tags: tuple[str, ...] = ("sparse_cheetah_screen_500k",)) -> st
     paths = [path for tag in tags for path in sorted((RESULTS / "learning" / tag).glob("*.json"))]
     if not paths:
         return f"No runs under `benchmarks/results/learning/{tags[0]}/` yet."
-    lines = ["| task | config | seed | frames | first evaluation > 0 at | best evaluation | final (10 episodes) "
-             "| host, commit |", "| --- |" + " --- |" * 7]
+    lines = ["| task | config | settings | seed | frames | first evaluation > 0 at | evaluations > 0 "
+             "| best evaluation | final (10 episodes) | host, commit |", "| --- |" + " --- |" * 9]
     for path in paths:
         rec = json.loads(path.read_text())
         curve, summary = rec["eval_curve"], rec["summary"]
         first = next((p["frames"] for p in curve if p["eval_return"] > 0), None)
+        paid = sum(p["eval_return"] > 0 for p in curve)
         best = max(p["eval_return"] for p in curve)
         host_ = (rec.get("machine") or {}).get("cpu_model") or host(rec["date"])
-        lines.append(f"| {_sparse_task(rec)} | `{rec['config']}` | {summary['seed']} | {summary['frames']:,} "
-                     f"| {'never' if first is None else f'{first:,}'} | {best:.0f} "
+        levers = [o for o in rec.get("overrides", []) if o.split("=", 1)[0] not in SCREEN_SHOWN]
+        lines.append(f"| {_sparse_task(rec)} | `{rec['config']}` | {', '.join(f'`{o}`' for o in levers) or 'as shipped'} "
+                     f"| {summary['seed']} | {summary['frames']:,} "
+                     f"| {'never' if first is None else f'{first:,}'} | {paid} of {len(curve)} | {best:.0f} "
                      f"| {summary['final_eval_return_mean']:.0f} | {host_}, {rec.get('git_commit', '—')} |")
     return "\n".join(lines)
 
@@ -712,7 +719,10 @@ def blocks() -> dict[str, str]:
         "sparse_cheetah_hard_screen": sparse_screen(("sparse_cheetah100_screen_1M", "sparse_cheetah100_x10_screen_1M",
                                                      "sparse_cheetah_x20_screen_1M",
                                                      "sparse_cheetah_x20_nox_screen_1M",
-                                                     "sparse_cheetah_x20_xonly_screen_1M")),
+                                                     "sparse_cheetah_x20_xonly_screen_1M",
+                                                     "sparse_cheetah_x20_nox_beta0.1_screen_1M",
+                                                     "sparse_cheetah_x20_nox_b4096_screen_1M",
+                                                     "sparse_cheetah_x20_nox_gi0.999_screen_1M")),
         "sparse_reach_cheetah": sparse_reach(),
         "segment_layouts": segment_layouts(),
         "sparse_distance_x20": sparse_distance("sparse_cheetah_x20_screen_1M"),
