@@ -108,3 +108,11 @@ def test_a_run_whose_bonus_leaves_out_the_torso_x(tmp_path):
     novelty = state["modules"]["novelty_model"] if "modules" in state else state["agent"]["modules"]["novelty_model"]
     assert novelty["features"].tolist() == features
     assert novelty["model.obs_stats.mean"].shape == (17,)
+
+
+def test_the_shipped_xpos_config_is_the_rnd_config_with_the_bonus_on_x_alone():
+    """configs/sparse/trpo_rnd_xpos_cheetah.yaml resolves to exactly what its screening runs were given
+    (trpo_rnd_cheetah.yaml with ``novelty.features=[0]``), so those runs are runs of the file."""
+    shipped = load_config(str(ROOT / "configs" / "sparse" / "trpo_rnd_xpos_cheetah.yaml"), [])
+    screened = load_config(str(ROOT / "configs" / "sparse" / "trpo_rnd_cheetah.yaml"), ["novelty.features=[0]"])
+    assert shipped == screened and shipped.novelty.features == [0]
