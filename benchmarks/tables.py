@@ -731,6 +731,11 @@ def blocks() -> dict[str, str]:
                                            ("sparse/trpo_cartpole_ar4", "trpo_cartpole_ar4")],
             threshold=600, reference=("sparse/trpo_cartpole_ar4", "sb3-contrib TRPO"),
             peer=("cartpole-swingup_sparse", "sb3-contrib TRPO")),
+        "sparse_heldout_cheetah": heldout_sparse(
+            "sparse_cheetah_heldout_1M", [("sparse/trpo_rnd_xpos_cheetah", "trpo_rnd_xpos_cheetah"),
+                                          ("sparse/trpo_cheetah", "trpo_cheetah")],
+            threshold=500, reference=("sparse/trpo_cheetah", "sb3-contrib TRPO"),
+            peer=("SparseHalfCheetah-v5", "sb3-contrib TRPO")),
     })
     return out
 
