@@ -390,7 +390,8 @@ def _sparse_task(rec: dict) -> str:
     threshold = env.get("sparse_threshold") or sets.get("env.sparse_threshold") or 5
     steps = env.get("max_episode_steps") or sets.get("env.max_episode_steps") or 1000
     features = ((rec.get("resolved_config") or {}).get("novelty") or {}).get("features")
-    seen = "" if features is None else f"; novelty on features {features[0]}-{features[-1]}" if (
+    seen = "" if features is None else f"; novelty on feature {features[0]} alone" if len(features) == 1 else (
+        f"; novelty on features {features[0]}-{features[-1]}") if (
         features == list(range(features[0], features[-1] + 1))) else f"; novelty on features {features}"
     return f"x > {float(threshold):g}, {int(steps)} steps{seen}"
 
@@ -726,6 +727,8 @@ def blocks() -> dict[str, str]:
         "sparse_reach_cheetah": sparse_reach(),
         "segment_layouts": segment_layouts(),
         "sparse_distance_x20": sparse_distance("sparse_cheetah_x20_screen_1M"),
+        "sparse_distance_x20_nox": sparse_distance("sparse_cheetah_x20_nox_screen_1M"),
+        "sparse_distance_x20_xonly": sparse_distance("sparse_cheetah_x20_xonly_screen_1M"),
         "sparse_heldout_cartpole": heldout_sparse(
             "sparse_cartpole_heldout_3M", [("sparse/dual_cartpole_ar4", "dual_cartpole_ar4"),
                                            ("sparse/trpo_cartpole_ar4", "trpo_cartpole_ar4")],
