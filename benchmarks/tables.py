@@ -511,26 +511,26 @@ def heldout_sparse(tag: str, rows: list[tuple[str, str]], threshold: float, refe
     evaluated once, at the end)."""
     from scipy.stats import fisher_exact
 
-    from benchmarks.dual_sparse import best
+    from benchmarks.dual_sparse import best, first_success
 
-    found = {label: {s: (final(r), best(r)) for s, r in load(LEARNING / tag, stem).items() if s in seeds}
-             for label, stem in rows}
+    found = {label: {s: (final(r), best(r), first_success(r, threshold)) for s, r in load(LEARNING / tag, stem).items()
+                     if s in seeds} for label, stem in rows}
     if peer is not None:
         task, label = peer
-        found[label] = {r["seed"]: (float(r["eval_return_mean"]), None) for r in peers.load_results(RESULTS / "peers" / tag)
+        found[label] = {r["seed"]: (float(r["eval_return_mean"]), None, None) for r in peers.load_results(RESULTS / "peers" / tag)
                         if r["side"] == "sb3" and r["task"] == task and r["seed"] in seeds}
     if not any(found.values()):
         return f"No runs under `benchmarks/results/learning/{tag}/` yet."
     references = (reference,) if isinstance(reference, str) else tuple(reference)
     lines = [f"| config (seeds {seeds[0]}-{seeds[-1]}, no choice looked at them) | seeds run | final per seed "
-             f"| best per seed | final ≥ {threshold:g} | final < best / 2 | "
+             f"| best per seed | first ≥ {threshold:g} at (frames) | final ≥ {threshold:g} | final < best / 2 | "
              + " | ".join(f"against {r}: one-sided Fisher p" for r in references) + " |",
-             "| --- |" + " --- |" * (5 + len(references))]
+             "| --- |" + " --- |" * (6 + len(references))]
     for label, runs in found.items():
         got = sorted(runs)
         name = f"`{label}`" if "/" in label else label
         if not got:
-            lines.append(f"| {name} | 0 | not run | — | — | — | " + " | ".join("—" for _ in references) + " |")
+            lines.append(f"| {name} | 0 | not run | — | — | — | — | " + " | ".join("—" for _ in references) + " |")
             continue
         bests = [runs[s][1] for s in got]
         wins = sum(runs[s][0] >= threshold for s in got)
@@ -545,8 +545,10 @@ def heldout_sparse(tag: str, rows: list[tuple[str, str]], threshold: float, refe
             a, b, n = sum(runs[s][0] >= threshold for s in shared), sum(ref[s][0] >= threshold for s in shared), len(shared)
             ps.append(f"{fisher_exact([[a, n - a], [b, n - b]], alternative='greater')[1]:.3f} ({a}/{n} against {b}/{n})")
         best_cell = "—" if None in bests else ", ".join(f"{b:.0f}" for b in bests)
+        firsts = "—" if None in bests else ", ".join("never" if runs[s][2] is None else f"{runs[s][2] / 1e6:.2f}M"
+                                                     for s in got)
         lines.append(f"| {name} | {len(got)} | {', '.join(f'{runs[s][0]:.0f}' for s in got)} "
-                     f"| {best_cell} | {wins} of {len(got)} | {lost} | " + " | ".join(ps) + " |")
+                     f"| {best_cell} | {firsts} | {wins} of {len(got)} | {lost} | " + " | ".join(ps) + " |")
     return "\n".join(lines)
 
 

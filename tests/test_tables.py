@@ -40,7 +40,7 @@ def test_iqm_band_and_mean_ci_are_reproducible_and_bracket_the_point():
 
 def _record(final_return: float, curve: list[float]) -> dict:
     return {"summary": {"final_eval_return_mean": final_return},
-            "eval_curve": [{"frames": 1000 * (i + 1), "eval_return": v} for i, v in enumerate(curve)]}
+            "eval_curve": [{"frames": 25_000 * (i + 1), "eval_return": v} for i, v in enumerate(curve)]}
 
 
 def test_heldout_dense_judges_the_rule_only_on_every_seed(tmp_path, monkeypatch):
@@ -81,7 +81,9 @@ def test_heldout_sparse_adds_the_sb3_peer_and_counts_fisher_against_the_referenc
     rows = tables.heldout_sparse("held", [("x/dual", "dual"), ("x/trpo", "trpo")], threshold=600,
                                  reference=("x/trpo", "sb3"), peer=("task", "sb3")).splitlines()[2:]
     dual, trpo, sb3 = (row.strip(" |").split(" | ") for row in rows)
-    assert dual[4] == "8 of 8" and trpo[4] == "2 of 8" and dual[5] == "0"
-    assert dual[6] == "0.003 (8/8 against 2/8)"  # one-sided Fisher exact, 8/8 vs 2/8
-    assert dual[7] == "0.167 (2/2 against 0/2)"  # against sb3: only the seeds both have
-    assert sb3[1:6] == ["2", "10, 10", "—", "0 of 2", "—"] and sb3[7] == "—"
+    assert dual[5] == "8 of 8" and trpo[5] == "2 of 8" and dual[6] == "0"
+    assert dual[4] == ", ".join(["0.05M"] * 8)  # first >= 600 at the second evaluation, 50k frames
+    assert trpo[4] == ", ".join(["never"] * 6 + ["0.05M"] * 2)
+    assert dual[7] == "0.003 (8/8 against 2/8)"  # one-sided Fisher exact, 8/8 vs 2/8
+    assert dual[8] == "0.167 (2/2 against 0/2)"  # against sb3: only the seeds both have
+    assert sb3[1:7] == ["2", "10, 10", "—", "—", "0 of 2", "—"] and sb3[8] == "—"
