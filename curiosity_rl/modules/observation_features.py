@@ -3,7 +3,9 @@
 Which observation features the novelty model sees decides what its bonus pays for. On
 ``SparseHalfCheetah-v5`` (:mod:`curiosity_rl.envs.sparse`) the observation holds the torso's x
 (feature 0): a model that sees it pays for every new x, backwards as well as forwards; one that
-does not pays only for new postures and velocities. Burda et al. (2018, sec. 2.4) and Tang et al.
+does not pays only for new postures and velocities; one that sees x alone pays only for places
+not yet visited, the setting that reaches x > 20 there (``configs/sparse/trpo_rnd_xpos_cheetah.yaml``;
+BENCHMARKS.md, "Sparse rewards"). Burda et al. (2018, sec. 2.4) and Tang et al.
 (2017, sec. 2) both note that the bonus is only as good as the state features it is computed on;
 this wrapper makes the choice a setting, for any :class:`~curiosity_rl.modules.NoveltyModel`.
 """
