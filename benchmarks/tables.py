@@ -731,6 +731,7 @@ def blocks() -> dict[str, str]:
         "sparse_distance_x20": sparse_distance("sparse_cheetah_x20_screen_1M"),
         "sparse_distance_x20_nox": sparse_distance("sparse_cheetah_x20_nox_screen_1M"),
         "sparse_distance_x20_xonly": sparse_distance("sparse_cheetah_x20_xonly_screen_1M"),
+        "sparse_distance_heldout_cheetah": sparse_distance("sparse_cheetah_heldout_1M"),
         "sparse_heldout_cartpole": heldout_sparse(
             "sparse_cartpole_heldout_3M", [("sparse/dual_cartpole_ar4", "dual_cartpole_ar4"),
                                            ("sparse/trpo_cartpole_ar4", "trpo_cartpole_ar4")],
