@@ -180,7 +180,7 @@ def heldout_dense(tag: str = HELDOUT_DENSE_TAG, seeds: tuple[int, ...] = HELDOUT
         shared = sorted(set(t) & set(d))
         tf, df = [final(t[s]) for s in shared], [final(d[s]) for s in shared]
         if len(shared) == len(seeds):
-            goal = "yes" if statistics.mean(df) >= 0.95 * statistics.mean(tf) else "**no**"
+            goal = "yes" if statistics.mean(df) >= (1 - dual_final.TOLERANCE) * statistics.mean(tf) else "**no**"
         else:
             goal = f"open ({len(shared)} of {len(seeds)} seeds)"
         per = lambda runs: ", ".join(f"{final(runs[s]):.0f}" for s in sorted(runs)) or "—"
@@ -722,10 +722,7 @@ def blocks() -> dict[str, str]:
         "sparse_cheetah_hard_screen": sparse_screen(("sparse_cheetah100_screen_1M", "sparse_cheetah100_x10_screen_1M",
                                                      "sparse_cheetah_x20_screen_1M",
                                                      "sparse_cheetah_x20_nox_screen_1M",
-                                                     "sparse_cheetah_x20_xonly_screen_1M",
-                                                     "sparse_cheetah_x20_nox_beta0.1_screen_1M",
-                                                     "sparse_cheetah_x20_nox_b4096_screen_1M",
-                                                     "sparse_cheetah_x20_nox_gi0.999_screen_1M")),
+                                                     "sparse_cheetah_x20_xonly_screen_1M")),
         "sparse_reach_cheetah": sparse_reach(),
         "segment_layouts": segment_layouts(),
         "sparse_distance_x20": sparse_distance("sparse_cheetah_x20_screen_1M"),
