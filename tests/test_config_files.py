@@ -56,15 +56,17 @@ def test_sparse_dual_config_is_the_reports_sync_plus_the_ess_guard_and_pis_share
     assert dataclasses.replace(shipped, dual=report.dual) == report
 
 
-@pytest.mark.parametrize("algorithm", ["trpo", "dual"])
-def test_pendulum_stretch_configs_are_the_cartpole_ones_with_the_task_swapped(algorithm):
-    """configs/sparse/*_pendulum_ar4.yaml (the sparse benchmark's stretch task): every setting of the shipped
-    cartpole-swingup_sparse config but the task's name."""
+@pytest.mark.parametrize("task, algorithm", [("pendulum", "trpo"), ("pendulum", "dual"), ("acrobot", "trpo"),
+                                             ("acrobot", "trpo_rnd"), ("acrobot", "dual")])
+def test_stretch_configs_are_the_cartpole_ones_with_the_task_swapped(task, algorithm):
+    """configs/sparse/*_{pendulum,acrobot}_ar4.yaml (the sparse benchmarks' stretch tasks): every setting of
+    the shipped cartpole-swingup_sparse config but the task's name."""
     sparse = CONFIGS[0].parent / "sparse"
-    pendulum = load_config(str(sparse / f"{algorithm}_pendulum_ar4.yaml"), [])
+    stretch = load_config(str(sparse / f"{algorithm}_{task}_ar4.yaml"), [])
     cartpole = load_config(str(sparse / f"{algorithm}_cartpole_ar4.yaml"), [])
-    assert pendulum.env.backend == "dmc" and pendulum.env.name == "pendulum-swingup"
-    swapped = dataclasses.replace(pendulum, env=dataclasses.replace(pendulum.env, name=cartpole.env.name),
+    name = {"pendulum": "pendulum-swingup", "acrobot": "acrobot-swingup_sparse"}[task]
+    assert stretch.env.backend == "dmc" and stretch.env.name == name
+    swapped = dataclasses.replace(stretch, env=dataclasses.replace(stretch.env, name=cartpole.env.name),
                                   output_dir=cartpole.output_dir)  # the default run directory names the task
     assert swapped == cartpole
 
