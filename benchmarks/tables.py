@@ -739,6 +739,11 @@ def blocks() -> dict[str, str]:
                                           ("sparse/trpo_cheetah", "trpo_cheetah")],
             threshold=500, reference=("sparse/trpo_cheetah", "sb3-contrib TRPO"),
             peer=("SparseHalfCheetah-v5", "sb3-contrib TRPO")),
+        "sparse_heldout_acrobot": heldout_sparse(
+            "sparse_acrobot_heldout_3M", [("sparse/trpo_rnd_acrobot_ar4", "trpo_rnd_acrobot_ar4"),
+                                          ("sparse/dual_acrobot_ar4", "dual_acrobot_ar4"),
+                                          ("sparse/trpo_acrobot_ar4", "trpo_acrobot_ar4")],
+            threshold=400, reference="sparse/trpo_acrobot_ar4"),
     })
     return out
 
