@@ -59,6 +59,10 @@ SOURCES: dict[str, tuple[str, str]] = {
     # misses both); target_share ran on all 8 seeds (shipped, above), the entropy bonus on 4
     "screen 8192: guard + μ entropy bonus 0.01 (μ keeps its noise)": ("sparse_ar4_3M_ent001", "dual_cartpole_ar4"),
     "screen 8192: guard + β 0.25": ("sparse_ar4_3M_beta025", "dual_cartpole_ar4"),
+    # the bonus's inputs (novelty.features), seeds 0-3: RND on the position entries alone (cart x,
+    # cos and sin of the pole's angle; observation features 0-2), not the velocities
+    "screen 8192: TRPO-EXP RND, bonus on the position features 0-2": ("sparse_cartpole_pos_screen_3M",
+                                                                       "trpo_rnd_cartpole_ar4"),
 }
 PAIRS: list[tuple[str, str]] = [(SHIPPED_DUAL, "TRPO (shipped, 8192 frames per batch)"),
                                  ("Dual TRPO, ESS guard 0.9 alone (session 9's config), 8192",
